@@ -1,0 +1,158 @@
+//! Closed-form exponential and spectrum of small matrices, without allocation.
+
+use nalgebra::{Complex, Matrix2, SMatrix};
+
+use crate::Scalar;
+
+/// exp(A) for a 2×2 matrix, in closed form (DESIGN.md §4).
+///
+/// With s = tr(A)/2 and δ² = s² − det A (the eigenvalues are s ± δ),
+///
+/// ```text
+/// exp(A) = e^s (cosh δ · I + sinh(δ)/δ · (A − s I))     δ² > 0
+/// exp(A) = e^s (cos ω · I + sin(ω)/ω · (A − s I))       δ² = −ω² < 0
+/// ```
+///
+/// The real branch is evaluated through e^{s±δ} so that it cannot overflow
+/// when exp(A) itself is bounded (the observer only ever exponentiates
+/// matrices with eigenvalues in the left half-plane), and through `exp_m1`
+/// near δ = 0 so that sinh(δ)/δ keeps full precision.
+#[inline]
+pub fn exp2<T: Scalar>(a: &Matrix2<T>) -> Matrix2<T> {
+    let half = T::of(0.5);
+    let s = (a[(0, 0)] + a[(1, 1)]) * half;
+    let d = (a[(0, 0)] - a[(1, 1)]) * half;
+    let delta2 = d * d + a[(0, 1)] * a[(1, 0)];
+    // exp(A) = p I + q (A − s I)
+    let (p, q) = if delta2 > T::zero() {
+        let delta = delta2.sqrt();
+        if delta > half {
+            let hi = (s + delta).exp();
+            let lo = (s - delta).exp();
+            ((hi + lo) * half, (hi - lo) / (delta + delta))
+        } else {
+            let lo = (s - delta).exp();
+            let m1 = (delta + delta).exp_m1();
+            (lo * (T::one() + m1 * half), lo * m1 / (delta + delta))
+        }
+    } else if delta2 < T::zero() {
+        let omega = (-delta2).sqrt();
+        let es = s.exp();
+        (es * omega.cos(), es * omega.sin() / omega)
+    } else {
+        let es = s.exp();
+        (es, es)
+    };
+    let ps = p - q * s;
+    Matrix2::new(
+        ps + q * a[(0, 0)],
+        q * a[(0, 1)],
+        q * a[(1, 0)],
+        ps + q * a[(1, 1)],
+    )
+}
+
+/// exp(A) for an N×N matrix: the closed form for N = 2, otherwise scaling
+/// and squaring around a [6/6] Padé approximant (relative error below 1e-15
+/// once ‖A‖ is scaled under 1/2). Only matrix products and one inverse of a
+/// well-conditioned matrix, so no allocation.
+#[inline]
+pub fn expm<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    if N == 2 {
+        let e = exp2(&a.fixed_view::<2, 2>(0, 0).into_owned());
+        let mut out = SMatrix::<T, N, N>::zeros();
+        out.fixed_view_mut::<2, 2>(0, 0).copy_from(&e);
+        out
+    } else {
+        expm_pade(a)
+    }
+}
+
+/// Scaling-and-squaring exponential, for the sizes without a closed form.
+fn expm_pade<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    let nan = SMatrix::repeat(T::of(f64::NAN));
+    let norm = a.norm();
+    if !norm.is_finite() {
+        return nan;
+    }
+    let mut squarings = 0u32;
+    let mut scale = T::one();
+    while norm * scale > T::of(0.5) && squarings < 1100 {
+        scale *= T::of(0.5);
+        squarings += 1;
+    }
+    let x = a * scale;
+    // [6/6] Padé coefficients: c_j = c_{j−1} (p − j + 1) / (j (2p − j + 1)).
+    let eye = SMatrix::<T, N, N>::identity();
+    let mut numerator = eye;
+    let mut denominator = eye;
+    let mut power = eye;
+    let mut c = T::one();
+    for j in 1..=6u32 {
+        c = c * T::of(f64::from(7 - j)) / T::of(f64::from(j * (13 - j)));
+        power *= x;
+        numerator += power * c;
+        denominator += power * if j % 2 == 0 { c } else { -c };
+    }
+    let Some(inv) = denominator.try_inverse() else {
+        return nan;
+    };
+    let mut e = inv * numerator;
+    for _ in 0..squarings {
+        e = e * e;
+    }
+    e
+}
+
+/// |z| for a complex number.
+#[inline]
+pub(crate) fn modulus<T: Scalar>(z: Complex<T>) -> T {
+    z.re.hypot(z.im)
+}
+
+/// The eigenvalues of a 2×2 real matrix, s ± δ with s = tr/2 and
+/// δ² = s² − det (a complex pair when δ² < 0).
+pub fn eigenvalues2<T: Scalar>(a: &Matrix2<T>) -> [Complex<T>; 2] {
+    let half = T::of(0.5);
+    let s = (a[(0, 0)] + a[(1, 1)]) * half;
+    let d = (a[(0, 0)] - a[(1, 1)]) * half;
+    let delta2 = d * d + a[(0, 1)] * a[(1, 0)];
+    if delta2 >= T::zero() {
+        let delta = delta2.sqrt();
+        [
+            Complex::new(s + delta, T::zero()),
+            Complex::new(s - delta, T::zero()),
+        ]
+    } else {
+        let omega = (-delta2).sqrt();
+        [Complex::new(s, omega), Complex::new(s, -omega)]
+    }
+}
+
+/// The spectral radius of an N×N matrix by Gelfand's formula,
+/// ρ(M) = lim ‖M^(2^k)‖^(2^−k), squaring 48 times with renormalisation so
+/// nothing overflows. Used only at construction, for N > 2.
+pub fn spectral_radius<T: Scalar, const N: usize>(m: &SMatrix<T, N, N>) -> T {
+    let mut a = *m;
+    let mut log_rho = T::zero();
+    let mut weight = T::one();
+    for _ in 0..48 {
+        let n = a.norm();
+        if !(n > T::zero()) || !n.is_finite() {
+            return if n == T::zero() {
+                T::zero()
+            } else {
+                T::of(f64::NAN)
+            };
+        }
+        log_rho += weight * n.ln();
+        a /= n;
+        a = a * a;
+        weight *= T::of(0.5);
+    }
+    let n = a.norm();
+    if n > T::zero() {
+        log_rho += weight * n.ln();
+    }
+    log_rho.exp()
+}

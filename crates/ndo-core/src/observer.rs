@@ -1,0 +1,406 @@
+//! The nonlinear disturbance observer (eqs. 9–19), discretized exactly.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Scalar;
+use crate::arm::Arm;
+use crate::error::{Error, check_finite_input};
+use crate::gain::Gain;
+use crate::matrix_exp::spectral_radius;
+use crate::method::Method;
+
+/// The previous sample, which the hold over the next period needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sample<T: Scalar, const N: usize> {
+    theta: SVector<T, N>,
+    dtheta: SVector<T, N>,
+    /// G(θ, θ̇) at this sample, kept so each step evaluates G once.
+    bias: SVector<T, N>,
+}
+
+/// Everything an observer remembers between steps: a plain `Copy` value, so a
+/// controller can checkpoint it and roll back with [`Observer::restore`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObserverState<T: Scalar, const N: usize> {
+    estimate: SVector<T, N>,
+    last: Option<Sample<T, N>>,
+}
+
+impl<T: Scalar, const N: usize> ObserverState<T, N> {
+    /// The disturbance estimate d̂ held in this state.
+    pub fn estimate(&self) -> SVector<T, N> {
+        self.estimate
+    }
+
+    /// The last sample (θ, θ̇) seen, if any step has been taken.
+    pub fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        self.last.map(|s| (s.theta, s.dtheta))
+    }
+}
+
+/// The nonlinear disturbance observer of Chen et al. (2000), for any arm and
+/// any admissible gain Y:
+///
+/// ```text
+/// p(θ̇) = Y θ̇,   L(θ) = Y J(θ)⁻¹                       (10), (16), (19)
+/// ż = −L z + L (G(θ, θ̇) − T − p(θ̇))                    (12)
+/// d̂ = z + p(θ̇)                                          (13, typo corrected)
+/// ```
+///
+/// so that e = d − d̂ obeys ė = ḋ − L e (14).
+///
+/// # Step contract
+///
+/// `d̂_k = step(θ_k, θ̇_k, u_{k−1})`: θ_k and θ̇_k are sampled at t_k, and u is
+/// the input that acted during the period just ended, [t_{k−1}, t_k). The
+/// returned estimate may be used at once to compute u_k, as the feed-forward
+/// of Fig. 7 needs. The first step only records the sample and returns the
+/// initial estimate (its u is ignored: no period has ended yet).
+///
+/// # Discretization
+///
+/// The state is kept as d̂ rather than z: substituting z = d̂ − p into the
+/// exact update of [`Method`] cancels p, so no large, nearly equal terms are
+/// subtracted (which matters in `f32`). With a = J_mid (Y⁻¹ ΔG − Δθ̇) / h,
+///
+/// ```text
+/// d̂_k = (G_k − u) − a + Φ (d̂_{k−1} − (G_{k−1} − u) + a)       foh, rk4, euler
+/// d̂_k = (G_{k−1} − u) + Y Δθ̇ + Φ (d̂_{k−1} − (G_{k−1} − u))    zoh
+/// ```
+///
+/// The acceleration the basic observer (3) needs enters only as the
+/// difference Δθ̇ = θ̇_k − θ̇_{k−1}.
+///
+/// # Real time
+///
+/// A step allocates nothing, takes no lock, and never panics. Everything that
+/// depends only on the parameters (Y⁻¹, the stability limit) is computed at
+/// construction.
+#[derive(Debug, Clone)]
+pub struct Observer<T: Scalar, A: Arm<T, N>, const N: usize> {
+    arm: A,
+    gain: Gain<T, N>,
+    method: Method,
+    h: T,
+    h_max: Option<T>,
+    initial: SVector<T, N>,
+    state: ObserverState<T, N>,
+    /// Largest |λ(L(θ))| over the arm's configurations, 1/s.
+    lambda_max: T,
+}
+
+impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
+    /// An observer for `arm` with gain `gain`, nominal sample time `h` (s) and
+    /// discretization `method`, starting from the estimate d̂ = 0.
+    ///
+    /// # Errors
+    /// [`Error::InvalidSampleTime`] for `h` not finite and > 0;
+    /// [`Error::UnstableMethod`] if `method` is not stable at this `h` for
+    /// some configuration of the arm (the error names the largest stable h).
+    pub fn new(arm: A, gain: Gain<T, N>, h: T, method: Method) -> Result<Self, Error> {
+        if !(h.is_finite() && h > T::zero()) {
+            return Err(Error::InvalidSampleTime { h: h.to_f64() });
+        }
+        let (h_max, lambda_max) = stability_limit(&arm, &gain, method)?;
+        if let Some(limit) = h_max {
+            if !(h < limit) {
+                return Err(Error::UnstableMethod {
+                    method,
+                    h: h.to_f64(),
+                    h_max: limit.to_f64(),
+                    lambda_h: (lambda_max * h).to_f64(),
+                });
+            }
+        }
+        let zero = SVector::zeros();
+        Ok(Self {
+            arm,
+            gain,
+            method,
+            h,
+            h_max,
+            initial: zero,
+            state: ObserverState {
+                estimate: zero,
+                last: None,
+            },
+            lambda_max,
+        })
+    }
+
+    /// Sets the initial estimate d̂_0 that the first step (and [`Self::reset`])
+    /// starts from.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteInput`] naming `d0` if an entry is not finite.
+    pub fn with_initial_estimate(mut self, d0: SVector<T, N>) -> Result<Self, Error> {
+        check_finite_input("d0", &d0)?;
+        self.initial = d0;
+        self.state.estimate = d0;
+        Ok(self)
+    }
+
+    /// One step at the nominal sample time: d̂_k = step(θ_k, θ̇_k, u_{k−1}).
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteInput`] naming the argument and joint if an input is
+    /// not finite, [`Error::NonFiniteEstimate`] if finite inputs are so large
+    /// that the estimate would overflow. On error the observer is unchanged.
+    #[inline]
+    pub fn step(
+        &mut self,
+        theta: SVector<T, N>,
+        dtheta: SVector<T, N>,
+        u: SVector<T, N>,
+    ) -> Result<SVector<T, N>, Error> {
+        self.step_dt(theta, dtheta, u, self.h)
+    }
+
+    /// One step over a period of length `h` (s), for irregular sampling.
+    ///
+    /// # Errors
+    /// As [`Self::step`], plus [`Error::InvalidSampleTime`] for `h` not finite
+    /// and > 0, and [`Error::UnstableMethod`] if `h` is past the method's
+    /// stability limit.
+    #[inline]
+    pub fn step_dt(
+        &mut self,
+        theta: SVector<T, N>,
+        dtheta: SVector<T, N>,
+        u: SVector<T, N>,
+        h: T,
+    ) -> Result<SVector<T, N>, Error> {
+        let next = self.peek(theta, dtheta, u, h)?;
+        self.state = next;
+        Ok(next.estimate)
+    }
+
+    /// The state a step would lead to, without taking it.
+    ///
+    /// # Errors
+    /// As [`Self::step_dt`].
+    pub fn peek(
+        &self,
+        theta: SVector<T, N>,
+        dtheta: SVector<T, N>,
+        u: SVector<T, N>,
+        h: T,
+    ) -> Result<ObserverState<T, N>, Error> {
+        check_finite_input("theta", &theta)?;
+        check_finite_input("dtheta", &dtheta)?;
+        check_finite_input("u", &u)?;
+        if !(h.is_finite() && h > T::zero()) {
+            return Err(Error::InvalidSampleTime { h: h.to_f64() });
+        }
+        if let Some(limit) = self.h_max {
+            if !(h < limit) {
+                return Err(Error::UnstableMethod {
+                    method: self.method,
+                    h: h.to_f64(),
+                    h_max: limit.to_f64(),
+                    lambda_h: (self.lambda_max * h).to_f64(),
+                });
+            }
+        }
+        let bias = self.arm.bias(&theta, &dtheta);
+        let sample = Sample {
+            theta,
+            dtheta,
+            bias,
+        };
+        let estimate = match self.state.last {
+            None => self.state.estimate,
+            Some(last) => self.update(&last, &sample, &u, h)?,
+        };
+        if !estimate.iter().all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteEstimate);
+        }
+        Ok(ObserverState {
+            estimate,
+            last: Some(sample),
+        })
+    }
+
+    /// The discrete update over one period; see the type's documentation.
+    #[inline(always)]
+    fn update(
+        &self,
+        last: &Sample<T, N>,
+        now: &Sample<T, N>,
+        u: &SVector<T, N>,
+        h: T,
+    ) -> Result<SVector<T, N>, Error> {
+        let y = self.gain.matrix();
+        let held = last.bias - u; // w0 + p0 = G_{k−1} − T
+        let jump = now.dtheta - last.dtheta;
+        let previous = self.state.estimate;
+        if self.method == Method::Zoh {
+            let (_, j_inv) = self
+                .arm
+                .inertia_and_inverse(&last.theta)
+                .ok_or(Error::SingularInertia)?;
+            let phi = self.method.propagator(&(y * j_inv * -h));
+            return Ok(held + y * jump + phi * (previous - held));
+        }
+        let mid = (last.theta + now.theta) * T::of(0.5);
+        let (j, j_inv) = self
+            .arm
+            .inertia_and_inverse(&mid)
+            .ok_or(Error::SingularInertia)?;
+        // a = L⁻¹σ, with L⁻¹ = J Y⁻¹ and σ = (w1 − w0)/h.
+        let a = j * ((self.gain.inverse() * (now.bias - last.bias) - jump) / h);
+        let phi = self.method.propagator(&(y * j_inv * -h));
+        Ok((now.bias - u) - a + phi * (previous - held + a))
+    }
+
+    /// The current estimate d̂.
+    #[inline]
+    pub fn estimate(&self) -> SVector<T, N> {
+        self.state.estimate
+    }
+
+    /// The auxiliary variable z = d̂ − p(θ̇) of (9), at the last sample (before
+    /// the first step, p is taken as 0).
+    pub fn auxiliary(&self) -> SVector<T, N> {
+        match self.state.last {
+            Some(s) => self.state.estimate - self.gain.matrix() * s.dtheta,
+            None => self.state.estimate,
+        }
+    }
+
+    /// Forgets the past: the next step starts over from the initial estimate.
+    pub fn reset(&mut self) {
+        self.state = ObserverState {
+            estimate: self.initial,
+            last: None,
+        };
+    }
+
+    /// Starts over from the estimate `d0` (the configured initial estimate is
+    /// kept for later resets).
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteInput`] naming `d0`; the observer is then unchanged.
+    pub fn reset_to(&mut self, d0: SVector<T, N>) -> Result<(), Error> {
+        check_finite_input("d0", &d0)?;
+        self.state = ObserverState {
+            estimate: d0,
+            last: None,
+        };
+        Ok(())
+    }
+
+    /// A copy of the state, for checkpointing.
+    pub fn state(&self) -> ObserverState<T, N> {
+        self.state
+    }
+
+    /// Rolls back to a state taken from this observer (or one with the same
+    /// arm) by [`Self::state`].
+    pub fn restore(&mut self, state: ObserverState<T, N>) {
+        self.state = state;
+    }
+
+    /// The arm model.
+    pub fn arm(&self) -> &A {
+        &self.arm
+    }
+
+    /// The gain Y.
+    pub fn gain(&self) -> &Gain<T, N> {
+        &self.gain
+    }
+
+    /// The discretization.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The nominal sample time h, s.
+    pub fn sample_time(&self) -> T {
+        self.h
+    }
+
+    /// The initial estimate d̂_0.
+    pub fn initial_estimate(&self) -> SVector<T, N> {
+        self.initial
+    }
+
+    /// The largest stable sample time of this method at this gain, over the
+    /// arm's configurations; `None` for the unconditionally stable methods.
+    pub fn max_stable_sample_time(&self) -> Option<T> {
+        self.h_max
+    }
+
+    /// The largest |λ(L(θ))| over the arm's configurations, 1/s: the
+    /// observer's fastest mode. λmax·h says how hard a sample time pushes an
+    /// explicit method.
+    pub fn max_error_gain_eigenvalue(&self) -> T {
+        self.lambda_max
+    }
+
+    /// The observer error gain L(θ) = Y J(θ)⁻¹ (19) at configuration θ.
+    ///
+    /// # Errors
+    /// [`Error::SingularInertia`] if J(θ) cannot be inverted.
+    pub fn error_gain(&self, theta: &SVector<T, N>) -> Result<SMatrix<T, N, N>, Error> {
+        let (_, j_inv) = self
+            .arm
+            .inertia_and_inverse(theta)
+            .ok_or(Error::SingularInertia)?;
+        Ok(self.gain.matrix() * j_inv)
+    }
+}
+
+impl<T: Scalar, A: Arm<T, 2>> Observer<T, A, 2> {
+    /// The paper's observer: Y = c `[[1, 0], [1, 1]]` (eq. 16), so that
+    /// L(θ) = c J̄(θ)⁻¹ `[[1, −1], [0, 1]]` (eq. 22).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `c` not finite and > 0; otherwise as
+    /// [`Self::new`].
+    pub fn paper(arm: A, c: T, h: T, method: Method) -> Result<Self, Error> {
+        Self::new(arm, Gain::paper(c)?, h, method)
+    }
+}
+
+/// The method's largest stable h over the arm's configurations, and the
+/// largest |λ(L)| seen. Computed once, at construction.
+fn stability_limit<T: Scalar, A: Arm<T, N>, const N: usize>(
+    arm: &A,
+    gain: &Gain<T, N>,
+    method: Method,
+) -> Result<(Option<T>, T), Error> {
+    let mut h_max: Option<T> = None;
+    let mut lambda_max = T::zero();
+    let mut singular = false;
+    arm.visit_configurations(&mut |theta| {
+        let Some((_, j_inv)) = arm.inertia_and_inverse(theta) else {
+            singular = true;
+            return;
+        };
+        let l = gain.matrix() * j_inv;
+        let rho = spectral_radius(&l);
+        if !(rho <= lambda_max) {
+            lambda_max = rho;
+        }
+        if let Some(limit) = method.stable_step_limit_for(&l) {
+            h_max = Some(match h_max {
+                Some(h) if h <= limit => h,
+                _ => limit,
+            });
+        }
+    });
+    if singular {
+        return Err(Error::SingularInertia);
+    }
+    if !lambda_max.is_finite() {
+        return Err(Error::InvalidGain {
+            reason: "L(θ) = Y J(θ)⁻¹ has a non-finite eigenvalue",
+        });
+    }
+    Ok((h_max, lambda_max))
+}
+
+/// The paper's observer on the two-link arm.
+pub type TwoLinkObserver<T> = Observer<T, crate::TwoLinkArm<T>, 2>;

@@ -1,0 +1,37 @@
+//! The floating-point types the crate runs on.
+
+use nalgebra::RealField;
+
+/// A real scalar the observer can run on: `f32` or `f64`.
+///
+/// Everything in the crate is generic over this trait, so one code path serves
+/// both precisions. The math (`sin`, `exp`, ...) comes from [`RealField`], which
+/// uses the platform's libm with the `std` feature and the `libm` crate without.
+pub trait Scalar: RealField + Copy + Default {
+    /// Converts a constant written in `f64` to this precision.
+    fn of(value: f64) -> Self;
+    /// Widens to `f64`, for error reports and cross-precision checks.
+    fn to_f64(self) -> f64;
+}
+
+impl Scalar for f32 {
+    #[inline(always)]
+    fn of(value: f64) -> Self {
+        value as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+impl Scalar for f64 {
+    #[inline(always)]
+    fn of(value: f64) -> Self {
+        value
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+}

@@ -1,0 +1,99 @@
+//! The real-time claim: a step allocates nothing. A counting global
+//! allocator wraps the system one for this whole test binary.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use ndo_core::nalgebra::Vector2;
+use ndo_core::{
+    ClosedLoop, LowPassSpec, Method, RevisedFriction, SimConfig, TwoLinkArm, TwoLinkObserver,
+};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by `f`. The test harness runs tests on threads of its
+/// own, so everything is measured in one test to keep the count clean.
+fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    f();
+    ALLOCATIONS.load(Ordering::SeqCst) - before
+}
+
+#[test]
+fn steps_and_closed_loops_do_not_allocate() {
+    let arm = TwoLinkArm::<f64>::default();
+    let c = 0.5; // small enough for rk4 and euler at 1 kHz
+    for method in Method::ALL {
+        let mut obs = TwoLinkObserver::paper(arm, c, 1e-3, method).unwrap();
+        let mut sink = 0.0;
+        let n = allocations_in(|| {
+            for k in 0..100_000 {
+                let t = k as f64 * 1e-3;
+                let th = Vector2::new(t.sin(), (2.0 * t).cos());
+                let w = Vector2::new(t.cos(), -2.0 * (2.0 * t).sin());
+                sink += obs.step(th, w, Vector2::new(0.1, -0.1)).unwrap()[0];
+            }
+            // Rejected samples and their error values must not allocate either.
+            let bad = obs.step(
+                Vector2::new(f64::NAN, 0.0),
+                Vector2::zeros(),
+                Vector2::zeros(),
+            );
+            sink += bad.is_err() as u8 as f64;
+        });
+        assert_eq!(n, 0, "{method}: {n} allocations in 1e5 steps");
+        assert!(sink.is_finite());
+    }
+
+    // f32 as well.
+    let mut obs32 =
+        TwoLinkObserver::paper(TwoLinkArm::<f32>::default(), 50.0, 1e-3, Method::Foh).unwrap();
+    let n = allocations_in(|| {
+        for k in 0..100_000 {
+            let t = k as f32 * 1e-3;
+            let _ = obs32.step(
+                Vector2::new(t.sin(), t.cos()),
+                Vector2::new(t.cos(), -t.sin()),
+                Vector2::zeros(),
+            );
+        }
+    });
+    assert_eq!(n, 0, "f32: {n} allocations");
+
+    // A 1e4-sample closed loop with noise, a velocity filter and
+    // compensation (c = 1, as in the paper's experiment), results handed to
+    // a callback.
+    let observer = TwoLinkObserver::paper(arm, 1.0, 1e-3, Method::Foh).unwrap();
+    let mut config = SimConfig::paper();
+    config.duration = 10.0;
+    config.compensation = true;
+    config.velocity_noise = Vector2::new(0.01, 0.01);
+    config.velocity_filter = LowPassSpec::Butterworth(100.0);
+    let mut sim = ClosedLoop::new(arm, RevisedFriction::paper(), observer, config).unwrap();
+    assert_eq!(sim.sample_count(), 10_000);
+    let mut samples = 0usize;
+    let n = allocations_in(|| {
+        sim.run(|_| samples += 1).unwrap();
+    });
+    assert_eq!(samples, 10_000);
+    assert_eq!(n, 0, "closed loop: {n} allocations");
+}
