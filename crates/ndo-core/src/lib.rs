@@ -73,7 +73,7 @@ pub use gain::Gain;
 pub use integrate::rk4_step;
 pub use method::Method;
 pub use noise::GaussianNoise;
-pub use observer::{Observer, ObserverState, TwoLinkObserver};
+pub use observer::{LogRow, Observer, ObserverState, RowError, TwoLinkObserver};
 pub use reference::{Reference, ReferenceSample, Waveform};
 pub use scalar::Scalar;
 pub use sim::{ArmState, ClosedLoop, LoadStep, SimConfig, SimRecord};

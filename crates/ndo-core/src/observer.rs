@@ -18,6 +18,36 @@ struct Sample<T: Scalar, const N: usize> {
     bias: SVector<T, N>,
 }
 
+/// One row of a log for [`Observer::run_log`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LogRow<T: Scalar, const N: usize> {
+    /// θ_k, rad.
+    pub theta: SVector<T, N>,
+    /// θ̇_k, rad/s.
+    pub dtheta: SVector<T, N>,
+    /// The input applied from t_k on.
+    pub u: SVector<T, N>,
+    /// t_k − t_{k−1}, s, or `None` for the nominal sample time.
+    pub dt: Option<T>,
+}
+
+/// A log row that the observer rejected.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RowError {
+    /// Index of the row.
+    pub row: usize,
+    /// Why it was rejected.
+    pub error: Error,
+}
+
+impl core::fmt::Display for RowError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "row {}: {}", self.row, self.error)
+    }
+}
+
+impl core::error::Error for RowError {}
+
 /// Everything an observer remembers between steps: a plain `Copy` value, so a
 /// controller can checkpoint it and roll back with [`Observer::restore`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -251,6 +281,42 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         let a = j * ((self.gain.inverse() * (now.bias - last.bias) - jump) / h);
         let phi = self.method.propagator(&(y * j_inv * -h));
         Ok((now.bias - u) - a + phi * (previous - held + a))
+    }
+
+    /// Runs the observer over a log of `len` rows, in order, handing each
+    /// estimate to `emit(k, d̂_k)`.
+    ///
+    /// Row k holds θ_k and θ̇_k sampled at t_k and the input u_k applied from
+    /// t_k on, so d̂_k is `step(θ_k, θ̇_k, u_{k−1})` with u = 0 before the first
+    /// row: the result is identical, bit for bit, to that loop of steps. A
+    /// row's `dt` (t_k − t_{k−1}) selects the per-step h; `None` uses the
+    /// nominal one. The observer continues from its current state; call
+    /// [`Self::reset`] first for a fresh start.
+    ///
+    /// # Errors
+    /// The first rejected row and why. The observer is then restored to
+    /// where it was before the call, so a failed batch changes nothing.
+    pub fn run_log(
+        &mut self,
+        len: usize,
+        mut row: impl FnMut(usize) -> LogRow<T, N>,
+        mut emit: impl FnMut(usize, SVector<T, N>),
+    ) -> Result<(), RowError> {
+        let checkpoint = self.state;
+        let mut u_prev = SVector::zeros();
+        for k in 0..len {
+            let r = row(k);
+            let h = r.dt.unwrap_or(self.h);
+            match self.step_dt(r.theta, r.dtheta, u_prev, h) {
+                Ok(d) => emit(k, d),
+                Err(error) => {
+                    self.state = checkpoint;
+                    return Err(RowError { row: k, error });
+                }
+            }
+            u_prev = r.u;
+        }
+        Ok(())
     }
 
     /// The current estimate d̂.

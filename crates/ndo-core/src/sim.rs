@@ -16,6 +16,10 @@ use crate::noise::GaussianNoise;
 use crate::observer::Observer;
 use crate::reference::Reference;
 
+/// The most RK4 plant steps per sample a run may take; a smaller plant step
+/// is refused rather than left to run for ever.
+const MAX_SUBSTEPS: f64 = 1e6;
+
 /// The plant's continuous state (θ, θ̇), with the vector-space operators
 /// [`rk4_step`] needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -206,12 +210,15 @@ where
         let duration = require_positive("duration", config.duration)?;
         let ratio = h / hp;
         let substeps = ratio.round();
-        if !(substeps >= T::one() && (ratio - substeps).abs() <= T::of(1e-6) * ratio) {
+        if !(substeps >= T::one()
+            && substeps.to_f64() <= MAX_SUBSTEPS
+            && (ratio - substeps).abs() <= T::of(1e-6) * ratio)
+        {
             return Err(Error::InvalidParameter {
                 name: "plant_step",
                 index: None,
                 value: hp.to_f64(),
-                requirement: "must divide the sample time into a whole number of steps",
+                requirement: "must divide the sample time into a whole number of steps (at most 1e6)",
             });
         }
         let samples = (duration / h).round();

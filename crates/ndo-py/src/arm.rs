@@ -1,0 +1,173 @@
+//! `ndo.TwoLinkArm`.
+
+use ndo_core::nalgebra::Vector2;
+use ndo_core::{Arm, LinkParameters, TwoLinkArm};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyType;
+
+use crate::convert::{array1, array2x2, vec2, vec2_or};
+use crate::errors::{input, to_py};
+
+/// A two-link planar arm with inertia parameters j1, j2, j3, x and gravity
+/// coefficients g1, g2 (eq. 15). J(θ) is positive definite for every θ.
+#[pyclass(name = "TwoLinkArm", module = "ndo._ndo", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyTwoLinkArm {
+    pub inner: TwoLinkArm<f64>,
+}
+
+#[pymethods]
+impl PyTwoLinkArm {
+    #[new]
+    #[pyo3(signature = (j1, j2, j3, x, g1=0.0, g2=0.0))]
+    fn new(j1: f64, j2: f64, j3: f64, x: f64, g1: f64, g2: f64) -> PyResult<Self> {
+        TwoLinkArm::new(j1, j2, j3, x, g1, g2)
+            .map(|inner| Self { inner })
+            .map_err(to_py)
+    }
+
+    /// An arm from physical link parameters (SI units).
+    #[classmethod]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (*, m1, m2, l1, lc1, lc2, i1, i2, a1=0.0, a2=0.0, g=0.0))]
+    fn from_links(
+        _cls: &Bound<'_, PyType>,
+        m1: f64,
+        m2: f64,
+        l1: f64,
+        lc1: f64,
+        lc2: f64,
+        i1: f64,
+        i2: f64,
+        a1: f64,
+        a2: f64,
+        g: f64,
+    ) -> PyResult<Self> {
+        let p = LinkParameters { m1, m2, l1, lc1, lc2, i1, i2, a1, a2, g };
+        TwoLinkArm::from_links(&p).map(|inner| Self { inner }).map_err(to_py)
+    }
+
+    /// The default arm: a small laboratory arm.
+    #[classmethod]
+    fn default(_cls: &Bound<'_, PyType>) -> Self {
+        Self { inner: TwoLinkArm::default() }
+    }
+
+    #[getter]
+    fn j1(&self) -> f64 {
+        self.inner.j1()
+    }
+    #[getter]
+    fn j2(&self) -> f64 {
+        self.inner.j2()
+    }
+    #[getter]
+    fn j3(&self) -> f64 {
+        self.inner.j3()
+    }
+    #[getter]
+    fn x(&self) -> f64 {
+        self.inner.x()
+    }
+    #[getter]
+    fn g1(&self) -> f64 {
+        self.inner.g1()
+    }
+    #[getter]
+    fn g2(&self) -> f64 {
+        self.inner.g2()
+    }
+
+    /// J(θ), shape (2, 2).
+    fn inertia<'py>(&self, py: Python<'py>, theta: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let th = finite(vec2(theta, "theta")?, "theta")?;
+        Ok(array2x2(py, &self.inner.inertia(&th)))
+    }
+
+    /// J̄(θ) of eq. (21), shape (2, 2).
+    fn inertia_bar<'py>(&self, py: Python<'py>, theta: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let th = finite(vec2(theta, "theta")?, "theta")?;
+        Ok(array2x2(py, &self.inner.inertia_bar(&th)))
+    }
+
+    /// G(θ, θ̇), shape (2,).
+    fn bias<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let th = finite(vec2(theta, "theta")?, "theta")?;
+        let w = finite(vec2(dtheta, "dtheta")?, "dtheta")?;
+        Ok(array1(py, &self.inner.bias(&th, &w)))
+    }
+
+    /// The Coriolis matrix C(θ, θ̇), shape (2, 2).
+    fn coriolis<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let th = finite(vec2(theta, "theta")?, "theta")?;
+        let w = finite(vec2(dtheta, "dtheta")?, "dtheta")?;
+        Ok(array2x2(py, &self.inner.coriolis(&th, &w)))
+    }
+
+    /// θ̈ = J(θ)⁻¹ (u + d − G(θ, θ̇)), shape (2,).
+    #[pyo3(signature = (theta, dtheta, u, d=None))]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        d: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let th = finite(vec2(theta, "theta")?, "theta")?;
+        let w = finite(vec2(dtheta, "dtheta")?, "dtheta")?;
+        let u = finite(vec2(u, "u")?, "u")?;
+        let d = finite(vec2_or(d, "d", Vector2::zeros())?, "d")?;
+        let acc = self
+            .inner
+            .forward_dynamics(&th, &w, &u, &d)
+            .ok_or_else(|| input("J(theta) is singular".to_owned()))?;
+        Ok(array1(py, &acc))
+    }
+
+    fn __repr__(&self) -> String {
+        self.repr()
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (f64, f64, f64, f64, f64, f64))> {
+        let a = &slf.get().inner;
+        Ok((slf.get_type().into_any(), (a.j1(), a.j2(), a.j3(), a.x(), a.g1(), a.g2())))
+    }
+}
+
+impl PyTwoLinkArm {
+    /// `TwoLinkArm(j1=..., ...)`, exact enough to rebuild the arm.
+    pub fn repr(&self) -> String {
+        let a = &self.inner;
+        format!(
+            "TwoLinkArm(j1={:?}, j2={:?}, j3={:?}, x={:?}, g1={:?}, g2={:?})",
+            a.j1(),
+            a.j2(),
+            a.j3(),
+            a.x(),
+            a.g1(),
+            a.g2()
+        )
+    }
+}
+
+/// Rejects a vector with a non-finite entry, naming it.
+pub fn finite(v: Vector2<f64>, name: &str) -> PyResult<Vector2<f64>> {
+    for (i, x) in v.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(input(format!("{name}[{i}] = {x} is not finite")));
+        }
+    }
+    Ok(v)
+}

@@ -1,0 +1,34 @@
+//! Python bindings of ndo-core, as the module `ndo._ndo`.
+//!
+//! This crate only converts values, releases the GIL around long work and
+//! maps errors to Python exceptions; every model equation lives in ndo-core.
+
+mod arm;
+mod convert;
+mod errors;
+mod friction;
+mod lyapunov;
+mod observer;
+mod sim;
+
+#[pyo3::pymodule(name = "_ndo", module = "ndo")]
+mod ndo_module {
+    #[pymodule_export]
+    use super::arm::PyTwoLinkArm;
+    #[pymodule_export]
+    use super::errors::{InputError, NdoError, ParameterError, SimulationError, UnstableMethodError};
+    #[pymodule_export]
+    use super::friction::{PyCoulombViscous, PyRevisedFriction};
+    #[pymodule_export]
+    use super::lyapunov::{design_gain, lyapunov, lyapunov_rate};
+    #[pymodule_export]
+    use super::observer::{PyCertificate, PyObserver};
+    #[pymodule_export]
+    use super::sim::{PyLoadStep, PySimResult, PySine, PySquare, simulate};
+
+    #[pymodule_init]
+    fn init(m: &pyo3::Bound<'_, pyo3::types::PyModule>) -> pyo3::PyResult<()> {
+        use pyo3::types::PyModuleMethods;
+        m.add("__version__", env!("CARGO_PKG_VERSION"))
+    }
+}

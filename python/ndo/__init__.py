@@ -1,0 +1,54 @@
+"""ndo: the nonlinear disturbance observer of Chen, Ballance, Gawthrop and
+O'Reilly (IEEE Trans. Industrial Electronics 47(4), 2000) for robot arms.
+
+It estimates the lumped disturbance d in J(θ) θ̈ + G(θ, θ̇) = T + d from joint
+angles, velocities and inputs alone. d is what acts on the arm: friction
+opposes motion, so it enters as a negative d when θ̇ > 0.
+
+The numerics run in the Rust crate ndo-core; this package adds the command
+line, plotting and data I/O.
+"""
+
+from ndo._ndo import (
+    Certificate,
+    CoulombViscous,
+    InputError,
+    LoadStep,
+    NdoError,
+    Observer,
+    ParameterError,
+    RevisedFriction,
+    SimResult,
+    SimulationError,
+    Sine,
+    Square,
+    TwoLinkArm,
+    UnstableMethodError,
+    __version__,
+    design_gain,
+    lyapunov,
+    lyapunov_rate,
+    simulate,
+)
+
+__all__ = [
+    "Certificate",
+    "CoulombViscous",
+    "InputError",
+    "LoadStep",
+    "NdoError",
+    "Observer",
+    "ParameterError",
+    "RevisedFriction",
+    "SimResult",
+    "SimulationError",
+    "Sine",
+    "Square",
+    "TwoLinkArm",
+    "UnstableMethodError",
+    "__version__",
+    "design_gain",
+    "lyapunov",
+    "lyapunov_rate",
+    "simulate",
+]

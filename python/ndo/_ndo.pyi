@@ -1,0 +1,371 @@
+"""Native core of ndo (the Rust crate ndo-core through PyO3).
+
+Conventions shared by every function here:
+
+* d is the disturbance that acts on the arm, in J(θ) θ̈ + G(θ, θ̇) = T + d.
+  Friction opposes motion, so it is negative when θ̇ > 0.
+* A "pair" argument is any length-2 sequence of floats (tuple, list) or a
+  1-D float64 numpy array. Tuples are the fastest.
+* Arrays are time-first: shape (N, 2), row k at t_k.
+* Bad values raise subclasses of NdoError (a ValueError) whose message names
+  the argument and its value; an observer that raised is unchanged.
+"""
+
+from collections.abc import Sequence
+from typing import Final, Literal, Self, TypeAlias, final
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: Final[str]
+__all__ = [
+    "Certificate",
+    "CoulombViscous",
+    "InputError",
+    "LoadStep",
+    "NdoError",
+    "Observer",
+    "ParameterError",
+    "RevisedFriction",
+    "SimResult",
+    "SimulationError",
+    "Sine",
+    "Square",
+    "TwoLinkArm",
+    "UnstableMethodError",
+    "__version__",
+    "design_gain",
+    "lyapunov",
+    "lyapunov_rate",
+    "simulate",
+]
+
+_Pair: TypeAlias = Sequence[float] | npt.NDArray[np.float64]
+_Method: TypeAlias = Literal["foh", "zoh", "rk4", "euler"]
+_Vector: TypeAlias = npt.NDArray[np.float64]
+_Matrix: TypeAlias = npt.NDArray[np.float64]
+
+class NdoError(ValueError):
+    """Base class of every error ndo raises for a bad value."""
+
+class ParameterError(NdoError):
+    """A constructor or function parameter is invalid."""
+
+class UnstableMethodError(ParameterError):
+    """The method cannot keep the observer stable at this gain and sample time.
+
+    The message names the largest stable sample time.
+    """
+
+class InputError(NdoError):
+    """A sample or array is unusable: wrong shape, wrong type or not finite."""
+
+class SimulationError(NdoError):
+    """A simulation failed: the plant state stopped being finite."""
+
+@final
+class TwoLinkArm:
+    """A two-link planar arm (eq. 15), θ1 from the horizontal, θ2 relative.
+
+    J(θ) = [[j1 + 2x cos θ2, j2 + x cos θ2], [j2 + x cos θ2, j3]], and G adds
+    the Coriolis terms and the gravity torques g1 cos θ1 + g2 cos(θ1 + θ2),
+    g2 cos(θ1 + θ2). Construction raises ParameterError unless J(θ) is
+    positive definite for every θ.
+    """
+
+    def __new__(
+        cls, j1: float, j2: float, j3: float, x: float, g1: float = 0.0, g2: float = 0.0
+    ) -> Self: ...
+    @classmethod
+    def from_links(
+        cls,
+        *,
+        m1: float,
+        m2: float,
+        l1: float,
+        lc1: float,
+        lc2: float,
+        i1: float,
+        i2: float,
+        a1: float = 0.0,
+        a2: float = 0.0,
+        g: float = 0.0,
+    ) -> TwoLinkArm:
+        """An arm from masses (kg), lengths (m), link inertias about their
+        centres of mass and reflected rotor inertias (kg·m²) and gravity (m/s²)."""
+    @classmethod
+    def default(cls) -> TwoLinkArm:
+        """The default arm: a small laboratory arm (j1 ≈ 0.130, j2 ≈ 0.0167,
+        j3 ≈ 0.0217, x = 0.03 kg·m², horizontal)."""
+    @property
+    def j1(self) -> float: ...
+    @property
+    def j2(self) -> float: ...
+    @property
+    def j3(self) -> float: ...
+    @property
+    def x(self) -> float: ...
+    @property
+    def g1(self) -> float: ...
+    @property
+    def g2(self) -> float: ...
+    def inertia(self, theta: _Pair) -> _Matrix:
+        """J(θ), shape (2, 2)."""
+    def inertia_bar(self, theta: _Pair) -> _Matrix:
+        """J̄(θ) of eq. (21), with J = [[1, 1], [0, 1]] J̄ [[1, 0], [1, 1]]."""
+    def bias(self, theta: _Pair, dtheta: _Pair) -> _Vector:
+        """G(θ, θ̇): Coriolis, centripetal and gravity torques, shape (2,)."""
+    def coriolis(self, theta: _Pair, dtheta: _Pair) -> _Matrix:
+        """C(θ, θ̇) with C θ̇ the velocity part of G and J̇ − 2C skew, (2, 2)."""
+    def forward_dynamics(
+        self, theta: _Pair, dtheta: _Pair, u: _Pair, d: _Pair | None = None
+    ) -> _Vector:
+        """θ̈ = J(θ)⁻¹ (u + d − G(θ, θ̇)), shape (2,); d defaults to 0."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class CoulombViscous:
+    """Coulomb plus viscous friction per joint, F = z sign(θ̇) + k θ̇ (eq. 30).
+
+    Calling it returns the disturbance d = −F.
+    """
+
+    def __new__(cls, z: _Pair, k: _Pair) -> Self: ...
+    @classmethod
+    def paper(cls) -> CoulombViscous:
+        """The paper's values (31)–(32)."""
+    @property
+    def z(self) -> tuple[float, float]: ...
+    @property
+    def k(self) -> tuple[float, float]: ...
+    def __call__(self, dtheta: _Pair) -> _Vector:
+        """The friction disturbance d at velocity dtheta, shape (2,)."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class RevisedFriction:
+    """The paper's revised friction model (eqs. 33–34).
+
+    F_a = F + (T_a − F) exp(−(θ̇/l)²) with T_a = clip(held, −z, z): stiction
+    within about l rad/s of rest, Coulomb plus viscous beyond.
+    """
+
+    def __new__(cls, z: _Pair, k: _Pair, l: float) -> Self: ...
+    @classmethod
+    def paper(cls) -> RevisedFriction:
+        """The paper's simulation friction: (31)–(32) with l = 0.001 rad/s."""
+    @property
+    def z(self) -> tuple[float, float]: ...
+    @property
+    def k(self) -> tuple[float, float]: ...
+    @property
+    def l(self) -> float: ...  # noqa: E743 (the paper names it l)
+    def __call__(self, dtheta: _Pair, held: _Pair | None = None) -> _Vector:
+        """d = −F_a at velocity dtheta, with held the torque friction must
+        hold at rest (applied torque minus G); shape (2,)."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class Certificate:
+    """What the Lyapunov analysis guarantees for |θ̇2| ≤ dtheta2_max
+    (eqs. 17, 27–29) with a constant disturbance."""
+
+    @property
+    def c(self) -> float: ...
+    @property
+    def dtheta2_max(self) -> float: ...
+    @property
+    def c_min(self) -> float:
+        """|x| θ̇2m; the guarantee needs c > c_min (17)."""
+    @property
+    def q1(self) -> float:
+        """c − |x| θ̇2m (27)."""
+    @property
+    def q2(self) -> float:
+        """max over θ of λmax(J̄(θ))."""
+    @property
+    def q3(self) -> float:
+        """min over θ of λmin(J̄(θ))."""
+    @property
+    def rate(self) -> float:
+        """Guaranteed decay rate of V, q1/q2 (29), 1/s; 0 if not certified."""
+    @property
+    def error_rate(self) -> float:
+        """Guaranteed decay rate of ‖e‖, q1/(2 q2), 1/s; 0 if not certified."""
+    @property
+    def error_overshoot(self) -> float:
+        """√(q2/q3): ‖e(t)‖ ≤ √(q2/q3) ‖e(0)‖ exp(−error_rate · t)."""
+    @property
+    def holds(self) -> bool:
+        """Whether c > |x| θ̇2m."""
+    def error_bound(self, e0: float, t: float) -> float:
+        """The bound on ‖e(t)‖ after a start at ‖e(0)‖ = e0; inf if not certified."""
+
+@final
+class Observer:
+    """The nonlinear disturbance observer with Y = c [[1, 0], [1, 1]] (eq. 16).
+
+    method is the discretization: "foh" (exact with a first-order hold, the
+    default, stable for every dt), "zoh" (exact with everything held: stable
+    but biased by about (dt/2) Y θ̈), "rk4" and "euler" (explicit; refused
+    with UnstableMethodError where they would diverge). d0 is the initial
+    estimate.
+    """
+
+    def __new__(
+        cls,
+        arm: TwoLinkArm,
+        c: float,
+        dt: float,
+        method: _Method = "foh",
+        d0: _Pair | None = None,
+    ) -> Self: ...
+    def step(self, theta: _Pair, dtheta: _Pair, u: _Pair) -> tuple[float, float]:
+        """One sample: d̂_k = step(θ_k, θ̇_k, u_{k−1}).
+
+        theta and dtheta are sampled at t_k; u is the input that acted over
+        the period just ended. Returns d̂_k as a plain tuple (the fastest
+        return for a Python control loop). The first call returns d0 and
+        ignores u. Raises InputError for a bad or non-finite value, leaving
+        the observer unchanged.
+        """
+    def step_dt(self, theta: _Pair, dtheta: _Pair, u: _Pair, dt: float) -> tuple[float, float]:
+        """step() over a period of length dt, for irregular sampling."""
+    @property
+    def estimate(self) -> _Vector:
+        """The current estimate d̂, shape (2,)."""
+    def reset(self, d0: _Pair | None = None) -> None:
+        """Forget the past; the next step starts from d0 (default: the
+        initial estimate given at construction)."""
+    def run(
+        self,
+        theta: npt.ArrayLike,
+        dtheta: npt.ArrayLike,
+        u: npt.ArrayLike,
+        dt: npt.NDArray[np.float64] | None = None,
+    ) -> _Matrix:
+        """Run over a time-first log and return d̂ as an (N, 2) array.
+
+        Row k holds θ_k, θ̇_k and the input u_k applied from t_k on, so row k
+        of the result uses u_0..u_{k−1}: it equals, bit for bit, a loop of
+        step(theta[k], dtheta[k], u[k-1]) with u = 0 before the first row.
+        dt[k] = t_k − t_{k−1} selects a per-row period (dt[0] is unused).
+        Continues from the current state (call reset() for a fresh start);
+        releases the GIL. A rejected row raises, naming the row, and leaves
+        the observer as it was before the call.
+        """
+    def certificate(self, dtheta2_max: float) -> Certificate:
+        """The guarantee of this gain for |θ̇2| ≤ dtheta2_max."""
+    @property
+    def c(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def method(self) -> _Method: ...
+    @property
+    def arm(self) -> TwoLinkArm: ...
+    @property
+    def max_stable_dt(self) -> float | None:
+        """The method's largest stable sample time at this gain; None for
+        foh and zoh, which are stable for every dt."""
+    @property
+    def max_error_gain_eigenvalue(self) -> float:
+        """Largest |λ(L(θ))| over the arm's configurations, 1/s."""
+
+def design_gain(arm: TwoLinkArm, dtheta2_max: float, rate: float) -> float:
+    """The c that guarantees V decays at rate (1/s) while |θ̇2| ≤ dtheta2_max:
+    c = |x| θ̇2m + rate · q2, (29) inverted. ‖e‖ then decays at rate/2."""
+
+def lyapunov(arm: TwoLinkArm, theta: _Pair, e: _Pair) -> float:
+    """V(e, θ) = eᵀ J̄(θ) e (eq. 23)."""
+
+def lyapunov_rate(arm: TwoLinkArm, c: float, theta: _Pair, dtheta: _Pair, e: _Pair) -> float:
+    """V̇ = −eᵀ M(θ, θ̇) e (eq. 24) for gain c and a constant disturbance."""
+
+@final
+class Square:
+    """A square-wave reference: offset + amplitude for the first half of each
+    period, offset − amplitude for the second."""
+
+    def __new__(cls, amplitude: float, period: float, offset: float = 0.0) -> Self: ...
+
+@final
+class Sine:
+    """A sine reference: offset + amplitude sin(2π t / period + phase)."""
+
+    def __new__(
+        cls, amplitude: float, period: float, offset: float = 0.0, phase: float = 0.0
+    ) -> Self: ...
+
+@final
+class LoadStep:
+    """An external load torque on [start, end), part of d (a contact, a payload)."""
+
+    def __new__(cls, torque: _Pair, start: float = 0.0, end: float = ...) -> Self: ...
+
+@final
+class SimResult:
+    """A recorded closed loop; every array is time-first, one row per sample."""
+
+    @property
+    def t(self) -> _Vector:
+        """Sample times, shape (N,)."""
+    @property
+    def theta(self) -> _Matrix:
+        """True positions, (N, 2)."""
+    @property
+    def dtheta(self) -> _Matrix:
+        """True velocities, (N, 2)."""
+    @property
+    def dtheta_measured(self) -> _Matrix:
+        """Velocities as the controller and the NDO saw them (noisy, filtered)."""
+    @property
+    def theta_ref(self) -> _Matrix:
+        """Reference positions, (N, 2)."""
+    @property
+    def u(self) -> _Matrix:
+        """The input applied from t_k on, (N, 2)."""
+    @property
+    def d(self) -> _Matrix:
+        """The true disturbance (friction plus load) just before t_k, (N, 2)."""
+    @property
+    def d_hat(self) -> _Matrix:
+        """The estimate d̂_k, (N, 2)."""
+
+def simulate(
+    arm: TwoLinkArm | None = None,
+    *,
+    friction: CoulombViscous | RevisedFriction | None = None,
+    reference: Sequence[Square | Sine | float] | None = None,
+    kp: _Pair | None = None,
+    kd: _Pair | None = None,
+    observer: Observer | None = None,
+    c: float | None = None,
+    method: _Method | None = None,
+    compensation: bool = False,
+    dt: float | None = None,
+    plant_dt: float = 1e-4,
+    duration: float = 8.0,
+    load: LoadStep | None = None,
+    velocity_noise: _Pair | None = None,
+    seed: int = 0,
+    velocity_filter: tuple[Literal["lowpass", "first-order", "butterworth"], float] | None = None,
+    theta0: _Pair | None = None,
+    dtheta0: _Pair | None = None,
+) -> SimResult:
+    """Run the paper's closed loop (Section IV) in ndo-core.
+
+    The plant is arm (default: TwoLinkArm.default()) with friction (default:
+    RevisedFriction.paper(); CoulombViscous((0, 0), (0, 0)) for none) and an
+    optional load, integrated by RK4 at plant_dt. Computed-torque control
+    T = J(θ)(θ̈r + Kd ė + Kp e) + G − d̂ on the observer's arm model and the NDO
+    run every dt with the input held; d̂ is fed forward only if compensation
+    is True. reference is one waveform per joint (default: square waves ±0.5
+    rad every 4 s and ±0.3 rad every 3 s); kp, kd default to 100 and 20
+    (10 rad/s, critically damped). The observer is either given (then c,
+    method and dt must be None) or built from c (50), method ("foh") and dt
+    (1e-3). velocity_noise is the tachometer noise's standard deviation
+    (rad/s, seeded by seed), velocity_filter a low-pass ("lowpass" or
+    "butterworth", cutoff in Hz) in front of both controller and NDO. The
+    GIL is released while it runs.
+    """
