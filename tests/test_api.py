@@ -109,7 +109,11 @@ def test_a_failed_run_changes_nothing_and_names_the_row(arm):
         (((0, 0, 0), (0, 0), (0, 0)), ndo.InputError, "theta must be a length-2"),
         (((0,), (0, 0), (0, 0)), ndo.InputError, "theta must be a length-2"),
         (((0, 0), "ab", (0, 0)), ndo.InputError, "dtheta must be a length-2"),
-        (((0, 0), (0, 0), np.zeros(3)), ndo.InputError, "u must have length 2, got an array of length 3"),
+        (
+            ((0, 0), (0, 0), np.zeros(3)),
+            ndo.InputError,
+            "u must have length 2, got an array of length 3",
+        ),
         (((0, 0), (1e308, 0), (0, 0)), ndo.InputError, "too large"),
     ],
 )
@@ -122,7 +126,9 @@ def test_bad_samples_raise_named_errors_and_change_nothing(arm, args, exc, patte
     assert np.array_equal(obs.estimate, before)
     ref = ndo.Observer(arm, 50.0, 1e-3)
     ref.step((0.1, 0.2), (0.3, 0.4), (0.0, 0.0))
-    assert obs.step((0.11, 0.2), (0.3, 0.5), (0.1, 0.0)) == ref.step((0.11, 0.2), (0.3, 0.5), (0.1, 0.0))
+    assert obs.step((0.11, 0.2), (0.3, 0.5), (0.1, 0.0)) == ref.step(
+        (0.11, 0.2), (0.3, 0.5), (0.1, 0.0)
+    )
 
 
 def test_parameter_errors_name_the_parameter(arm):

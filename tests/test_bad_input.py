@@ -57,7 +57,8 @@ def test_step_with_arbitrary_input(theta, dtheta, u):
 def test_run_with_arbitrary_arrays(rows, cols, data):
     obs = ndo.Observer(ndo.TwoLinkArm.default(), 50.0, 1e-3)
     shapes = [
-        data.draw(st.sampled_from([(rows, cols), (rows, 2), (rows,), (rows, 2, 1)])) for _ in range(3)
+        data.draw(st.sampled_from([(rows, cols), (rows, 2), (rows,), (rows, 2, 1)]))
+        for _ in range(3)
     ]
     arrays = [data.draw(hnp.arrays(np.float64, s, elements=floats)) for s in shapes]
     try:
@@ -116,8 +117,11 @@ def test_functions_with_arbitrary_input(arm_args, th, w, e, c):
 @given(duration=floats, plant_dt=floats, noise=pairs)
 def test_simulate_with_arbitrary_parameters(duration, plant_dt, noise):
     try:
-        sim = ndo.simulate(duration=min(abs(duration), 0.05) if math.isfinite(duration) else duration,
-                           plant_dt=plant_dt, velocity_noise=noise)
+        sim = ndo.simulate(
+            duration=min(abs(duration), 0.05) if math.isfinite(duration) else duration,
+            plant_dt=plant_dt,
+            velocity_noise=noise,
+        )
     except DOCUMENTED:
         pass
     else:

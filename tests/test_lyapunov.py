@@ -26,7 +26,9 @@ errors = st.tuples(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3)).filter(
     margin=st.floats(1e-3, 1e3),
     e=errors,
 )
-def test_lyapunov_rate_is_negative_whenever_c_exceeds_the_bound(arm, th, w1, w2_max, frac, margin, e):
+def test_lyapunov_rate_is_negative_whenever_c_exceeds_the_bound(
+    arm, th, w1, w2_max, frac, margin, e
+):
     # c > |x| θ̇2m and |θ̇2| ≤ θ̇2m  ⇒  V̇ < 0 for every e ≠ 0 (Theorem, eq. 17).
     c = abs(arm.x) * w2_max + margin
     w = (w1, frac * w2_max)
@@ -37,8 +39,13 @@ def test_lyapunov_rate_is_negative_whenever_c_exceeds_the_bound(arm, th, w1, w2_
     assert v_dot <= -q1 * (e[0] ** 2 + e[1] ** 2) * (1 - 1e-9)
 
 
-@given(arm=physical_arms(), th=st.tuples(angles, angles), w=st.tuples(speeds, speeds),
-       c=st.floats(0.1, 100.0), e=errors)
+@given(
+    arm=physical_arms(),
+    th=st.tuples(angles, angles),
+    w=st.tuples(speeds, speeds),
+    c=st.floats(0.1, 100.0),
+    e=errors,
+)
 def test_lyapunov_rate_is_the_derivative_of_lyapunov_along_the_motion(arm, th, w, c, e):
     # d/dt V(e(t), θ(t)) with θ̇ = w and ė = −L(θ) e, L = Y J(θ)⁻¹ (19), by a
     # fourth-order central difference. Its error is about s⁴ V⁽⁵⁾/30.
@@ -136,12 +143,20 @@ def foh_defects(arm, c, sim, d):
         f = eye - (eye - phi) @ (0.5 * eye + np.linalg.inv(a))
         eps = 0.5 * (q0 + q1) - j_m @ (sim.dtheta[k] - sim.dtheta[k - 1]) / h
         r = f @ (q1 - q0) + (eye - phi) @ eps
-        bars = (arm.inertia_bar(sim.theta[k - 1]), arm.inertia_bar(mid), arm.inertia_bar(sim.theta[k]))
+        bars = (
+            arm.inertia_bar(sim.theta[k - 1]),
+            arm.inertia_bar(mid),
+            arm.inertia_bar(sim.theta[k]),
+        )
         # Size of the terms that cancel in r (and in the observer's own
         # update): rounding errors are a few ulps of this.
-        scale = np.linalg.norm(j_m, 2) * (
-            np.abs(sim.dtheta[k]).max() + np.abs(sim.dtheta[k - 1]).max()
-        ) / h + np.abs(q0).max() + np.abs(q1).max()
+        scale = (
+            np.linalg.norm(j_m, 2)
+            * (np.abs(sim.dtheta[k]).max() + np.abs(sim.dtheta[k - 1]).max())
+            / h
+            + np.abs(q0).max()
+            + np.abs(q1).max()
+        )
         out.append((phi, r, bars, h, scale))
     return out
 
@@ -170,8 +185,16 @@ def test_discrete_observer_decreases_v_up_to_the_derived_tolerance(arm, amp, per
     # Without compensation the plant's motion does not depend on the observer.
     free = ndo.CoulombViscous((0.0, 0.0), (0.0, 0.0))
     refs = [ndo.Sine(amp[0], period[0]), ndo.Sine(amp[1], period[1], phase=1.0)]
-    sim = ndo.simulate(arm, friction=free, reference=refs, load=ndo.LoadStep(d, start=-1.0),
-                       duration=0.4, c=1.0, kp=(100.0, 100.0), kd=(20.0, 20.0))
+    sim = ndo.simulate(
+        arm,
+        friction=free,
+        reference=refs,
+        load=ndo.LoadStep(d, start=-1.0),
+        duration=0.4,
+        c=1.0,
+        kp=(100.0, 100.0),
+        kd=(20.0, 20.0),
+    )
     w2m = 1.05 * np.abs(sim.dtheta[:, 1]).max()
     c = max(factor * abs(arm.x) * w2m, 0.05)
     obs = ndo.Observer(arm, c, 1e-3)
@@ -193,7 +216,12 @@ def test_discrete_observer_decreases_v_up_to_the_derived_tolerance(arm, amp, per
         gamma = math.sqrt(_gain(phi.T @ bar1 @ phi, bar0))
         rho = _norm(r, bar1)
         tolerance = (gamma * sv[k - 1] + rho) ** 2 - sv[k - 1] ** 2
-        assert sv[k] ** 2 - sv[k - 1] ** 2 <= tolerance + 1e-12 * sv[0] ** 2, (k, sv[k], sv[k - 1], rho)
+        assert sv[k] ** 2 - sv[k - 1] ** 2 <= tolerance + 1e-12 * sv[0] ** 2, (
+            k,
+            sv[k],
+            sv[k - 1],
+            rho,
+        )
         # The bound (29), with the defects added. The discrete map contracts
         # at least at the certified rate r = q1/q2 (γ_k ≤ e^{−r h/2}), so
         #   √V_k ≤ e^{−r h/2} B_{k−1} + ρ_k =: B_k,  B_0 = √V_0.

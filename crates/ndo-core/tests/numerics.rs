@@ -227,5 +227,5 @@ fn steady_state_error_reads_the_final_quarter_of_each_finished_hold() {
     let ss = steady_state_error(reference.len(), r, a);
     assert!((ss[0] - 0.1).abs() < 1e-15, "{ss}");
     // A record with no finished hold has no steady state.
-    assert!(steady_state_error(3, |_| Vector1::new(1.0), |_| Vector1::new(0.0))[0].is_nan());
+    assert!(steady_state_error(3, |_| Vector1::new(1.0f64), |_| Vector1::new(0.0))[0].is_nan());
 }

@@ -6,7 +6,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
-use crate::convert::{array1, array2x2, vec2, vec2_or};
+use crate::convert::{Reduced, array1, array2x2, vec2, vec2_or};
 use crate::errors::{input, to_py};
 
 /// A two-link planar arm with inertia parameters j1, j2, j3, x and gravity
@@ -44,14 +44,29 @@ impl PyTwoLinkArm {
         a2: f64,
         g: f64,
     ) -> PyResult<Self> {
-        let p = LinkParameters { m1, m2, l1, lc1, lc2, i1, i2, a1, a2, g };
-        TwoLinkArm::from_links(&p).map(|inner| Self { inner }).map_err(to_py)
+        let p = LinkParameters {
+            m1,
+            m2,
+            l1,
+            lc1,
+            lc2,
+            i1,
+            i2,
+            a1,
+            a2,
+            g,
+        };
+        TwoLinkArm::from_links(&p)
+            .map(|inner| Self { inner })
+            .map_err(to_py)
     }
 
     /// The default arm: a small laboratory arm.
     #[classmethod]
     fn default(_cls: &Bound<'_, PyType>) -> Self {
-        Self { inner: TwoLinkArm::default() }
+        Self {
+            inner: TwoLinkArm::default(),
+        }
     }
 
     #[getter]
@@ -80,13 +95,21 @@ impl PyTwoLinkArm {
     }
 
     /// J(θ), shape (2, 2).
-    fn inertia<'py>(&self, py: Python<'py>, theta: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn inertia<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let th = finite(vec2(theta, "theta")?, "theta")?;
         Ok(array2x2(py, &self.inner.inertia(&th)))
     }
 
     /// J̄(θ) of eq. (21), shape (2, 2).
-    fn inertia_bar<'py>(&self, py: Python<'py>, theta: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn inertia_bar<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let th = finite(vec2(theta, "theta")?, "theta")?;
         Ok(array2x2(py, &self.inner.inertia_bar(&th)))
     }
@@ -140,9 +163,12 @@ impl PyTwoLinkArm {
         self.repr()
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (f64, f64, f64, f64, f64, f64))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> Reduced<'py, (f64, f64, f64, f64, f64, f64)> {
         let a = &slf.get().inner;
-        Ok((slf.get_type().into_any(), (a.j1(), a.j2(), a.j3(), a.x(), a.g1(), a.g2())))
+        Ok((
+            slf.get_type().into_any(),
+            (a.j1(), a.j2(), a.j3(), a.x(), a.g1(), a.g2()),
+        ))
     }
 }
 

@@ -60,7 +60,11 @@ fn describe(obj: &Bound<'_, PyAny>) -> String {
 }
 
 /// Optional length-2 vector: `None` gives `default`.
-pub fn vec2_or(obj: Option<&Bound<'_, PyAny>>, name: &str, default: Vector2<f64>) -> PyResult<Vector2<f64>> {
+pub fn vec2_or(
+    obj: Option<&Bound<'_, PyAny>>,
+    name: &str,
+    default: Vector2<f64>,
+) -> PyResult<Vector2<f64>> {
     match obj {
         None => Ok(default),
         Some(o) if o.is_none() => Ok(default),
@@ -104,14 +108,23 @@ pub fn readonly2<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<PyReadonl
     // Lists and other dtypes: let numpy convert, then check again.
     let py = obj.py();
     let np = py.import("numpy")?;
-    let converted = np
-        .call_method1("asarray", (obj, "float64"))
-        .map_err(|_| input(format!("{name} must be a (N, 2) float array, got {}", describe(obj))))?;
+    let converted = np.call_method1("asarray", (obj, "float64")).map_err(|_| {
+        input(format!(
+            "{name} must be a (N, 2) float array, got {}",
+            describe(obj)
+        ))
+    })?;
     if converted.getattr("ndim")?.extract::<usize>()? != 2 {
         let shape = converted.getattr("shape")?.repr()?.to_string();
-        return Err(input(format!("{name} must be a time-first (N, 2) array, got shape {shape}")));
+        return Err(input(format!(
+            "{name} must be a time-first (N, 2) array, got shape {shape}"
+        )));
     }
     converted
         .extract::<PyReadonlyArray2<'py, f64>>()
         .map_err(|_| input(format!("{name} must be a (N, 2) float array")))
 }
+
+/// What `__reduce__` returns: the class and the arguments that rebuild the
+/// value.
+pub type Reduced<'py, A> = PyResult<(Bound<'py, PyAny>, A)>;

@@ -41,9 +41,9 @@ pub fn to_py(err: Error) -> PyErr {
     let msg = err.to_string();
     match err {
         Error::UnstableMethod { .. } => UnstableMethodError::new_err(msg),
-        Error::NonFiniteInput { .. } | Error::NonFiniteEstimate | Error::InvalidSampleTime { .. } => {
-            InputError::new_err(msg)
-        }
+        Error::NonFiniteInput { .. }
+        | Error::NonFiniteEstimate
+        | Error::InvalidSampleTime { .. } => InputError::new_err(msg),
         Error::SimulationDiverged { .. } => SimulationError::new_err(msg),
         _ => ParameterError::new_err(msg),
     }

@@ -7,7 +7,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyType;
 
 use crate::arm::finite;
-use crate::convert::{array1, vec2, vec2_or};
+use crate::convert::{Reduced, array1, vec2, vec2_or};
 use crate::errors::to_py;
 
 /// Coulomb plus viscous friction per joint, F = z sign(θ̇) + k θ̇ (eq. 30).
@@ -30,7 +30,9 @@ impl PyCoulombViscous {
     /// The paper's friction (31)–(32).
     #[classmethod]
     fn paper(_cls: &Bound<'_, PyType>) -> Self {
-        Self { inner: CoulombViscous::paper() }
+        Self {
+            inner: CoulombViscous::paper(),
+        }
     }
 
     #[getter]
@@ -46,7 +48,11 @@ impl PyCoulombViscous {
     }
 
     /// The friction disturbance d at velocity `dtheta`, shape (2,).
-    fn __call__<'py>(&self, py: Python<'py>, dtheta: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn __call__<'py>(
+        &self,
+        py: Python<'py>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let w = finite(vec2(dtheta, "dtheta")?, "dtheta")?;
         Ok(array1(py, &self.inner.torque(&w, &Vector2::zeros())))
     }
@@ -55,7 +61,7 @@ impl PyCoulombViscous {
         format!("CoulombViscous(z={:?}, k={:?})", self.z(), self.k())
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, ((f64, f64), (f64, f64)))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> Reduced<'py, ((f64, f64), (f64, f64))> {
         let s = slf.get();
         Ok((slf.get_type().into_any(), (s.z(), s.k())))
     }
@@ -82,7 +88,9 @@ impl PyRevisedFriction {
     /// The paper's simulation friction: (31)–(32) with l = 0.001 rad/s.
     #[classmethod]
     fn paper(_cls: &Bound<'_, PyType>) -> Self {
-        Self { inner: RevisedFriction::paper() }
+        Self {
+            inner: RevisedFriction::paper(),
+        }
     }
 
     #[getter]
@@ -117,14 +125,22 @@ impl PyRevisedFriction {
     }
 
     fn __repr__(&self) -> String {
-        format!("RevisedFriction(z={:?}, k={:?}, l={:?})", self.z(), self.k(), self.l())
+        format!(
+            "RevisedFriction(z={:?}, k={:?}, l={:?})",
+            self.z(),
+            self.k(),
+            self.l()
+        )
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, ((f64, f64), (f64, f64), f64))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> Reduced<'py, RevisedArgs> {
         let s = slf.get();
         Ok((slf.get_type().into_any(), (s.z(), s.k(), s.l())))
     }
 }
+
+/// The arguments that rebuild a `RevisedFriction`: z, k, l.
+type RevisedArgs = ((f64, f64), (f64, f64), f64);
 
 /// A friction argument: either class; `None` means the paper's revised
 /// friction (a frictionless plant is `CoulombViscous(z=(0, 0), k=(0, 0))`).

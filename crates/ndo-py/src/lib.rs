@@ -16,7 +16,9 @@ mod ndo_module {
     #[pymodule_export]
     use super::arm::PyTwoLinkArm;
     #[pymodule_export]
-    use super::errors::{InputError, NdoError, ParameterError, SimulationError, UnstableMethodError};
+    use super::errors::{
+        InputError, NdoError, ParameterError, SimulationError, UnstableMethodError,
+    };
     #[pymodule_export]
     use super::friction::{PyCoulombViscous, PyRevisedFriction};
     #[pymodule_export]

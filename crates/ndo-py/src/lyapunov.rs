@@ -1,6 +1,8 @@
 //! `ndo.design_gain`, `ndo.lyapunov`, `ndo.lyapunov_rate`.
 
-use ndo_core::{design_gain as core_design_gain, lyapunov as core_lyapunov, lyapunov_rate as core_rate};
+use ndo_core::{
+    design_gain as core_design_gain, lyapunov as core_lyapunov, lyapunov_rate as core_rate,
+};
 use pyo3::prelude::*;
 
 use crate::arm::{PyTwoLinkArm, finite};
@@ -15,7 +17,11 @@ pub fn design_gain(arm: &Bound<'_, PyTwoLinkArm>, dtheta2_max: f64, rate: f64) -
 
 /// V(e, θ) = eᵀ J̄(θ) e (eq. 23).
 #[pyfunction]
-pub fn lyapunov(arm: &Bound<'_, PyTwoLinkArm>, theta: &Bound<'_, PyAny>, e: &Bound<'_, PyAny>) -> PyResult<f64> {
+pub fn lyapunov(
+    arm: &Bound<'_, PyTwoLinkArm>,
+    theta: &Bound<'_, PyAny>,
+    e: &Bound<'_, PyAny>,
+) -> PyResult<f64> {
     let th = finite(vec2(theta, "theta")?, "theta")?;
     let e = finite(vec2(e, "e")?, "e")?;
     Ok(core_lyapunov(&arm.get().inner, &th, &e))
@@ -31,7 +37,9 @@ pub fn lyapunov_rate(
     e: &Bound<'_, PyAny>,
 ) -> PyResult<f64> {
     if !(c.is_finite() && c > 0.0) {
-        return Err(parameter(format!("c = {c:e} is invalid: must be finite and > 0")));
+        return Err(parameter(format!(
+            "c = {c:e} is invalid: must be finite and > 0"
+        )));
     }
     let th = finite(vec2(theta, "theta")?, "theta")?;
     let w = finite(vec2(dtheta, "dtheta")?, "dtheta")?;

@@ -2,8 +2,8 @@
 
 use ndo_core::nalgebra::Vector2;
 use ndo_core::{Certificate, LogRow, Method, TwoLinkObserver};
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyUntypedArrayMethods};
 use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::arm::PyTwoLinkArm;
@@ -120,7 +120,10 @@ impl PyObserver {
                     .extract::<PyReadonlyArray1<'py, f64>>()
                     .map_err(|_| input("dt must be a 1-D float64 array of length N".to_owned()))?;
                 if a.len() != n {
-                    return Err(input(format!("dt has {} entries but theta has {n} rows", a.len())));
+                    return Err(input(format!(
+                        "dt has {} entries but theta has {n} rows",
+                        a.len()
+                    )));
                 }
                 Some(a)
             }
@@ -176,7 +179,9 @@ impl PyObserver {
 
     #[getter]
     fn arm(&self) -> PyTwoLinkArm {
-        PyTwoLinkArm { inner: *self.inner.arm() }
+        PyTwoLinkArm {
+            inner: *self.inner.arm(),
+        }
     }
 
     /// Largest stable sample time of the method at this gain, or None.

@@ -5,8 +5,8 @@ use ndo_core::{
     ArmState, ClosedLoop, ComputedTorque, LoadStep, LowPassSpec, Reference, SimConfig, SimRecord,
     TwoLinkObserver, Waveform,
 };
-use numpy::{IntoPyArray, PyArray1, PyArray2};
 use numpy::ndarray::{Array1, Array2};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 
 use crate::arm::PyTwoLinkArm;
@@ -28,14 +28,22 @@ impl PySquare {
     #[new]
     #[pyo3(signature = (amplitude, period, offset=0.0))]
     fn new(amplitude: f64, period: f64, offset: f64) -> PyResult<Self> {
-        let wave = Waveform::Square { amplitude, period, offset };
+        let wave = Waveform::Square {
+            amplitude,
+            period,
+            offset,
+        };
         wave.validate().map_err(to_py)?;
         Ok(Self { wave })
     }
 
     fn __repr__(&self) -> String {
         match self.wave {
-            Waveform::Square { amplitude, period, offset } => {
+            Waveform::Square {
+                amplitude,
+                period,
+                offset,
+            } => {
                 format!("Square(amplitude={amplitude:?}, period={period:?}, offset={offset:?})")
             }
             _ => String::new(),
@@ -55,14 +63,24 @@ impl PySine {
     #[new]
     #[pyo3(signature = (amplitude, period, offset=0.0, phase=0.0))]
     fn new(amplitude: f64, period: f64, offset: f64, phase: f64) -> PyResult<Self> {
-        let wave = Waveform::Sine { amplitude, period, offset, phase };
+        let wave = Waveform::Sine {
+            amplitude,
+            period,
+            offset,
+            phase,
+        };
         wave.validate().map_err(to_py)?;
         Ok(Self { wave })
     }
 
     fn __repr__(&self) -> String {
         match self.wave {
-            Waveform::Sine { amplitude, period, offset, phase } => format!(
+            Waveform::Sine {
+                amplitude,
+                period,
+                offset,
+                phase,
+            } => format!(
                 "Sine(amplitude={amplitude:?}, period={period:?}, offset={offset:?}, phase={phase:?})"
             ),
             _ => String::new(),
@@ -88,9 +106,13 @@ impl PyLoadStep {
             return Err(parameter(format!("torque = {torque:?} must be finite")));
         }
         if start.is_nan() || end.is_nan() {
-            return Err(parameter(format!("start = {start}, end = {end}: must not be NaN")));
+            return Err(parameter(format!(
+                "start = {start}, end = {end}: must not be NaN"
+            )));
         }
-        Ok(Self { inner: LoadStep { start, end, torque } })
+        Ok(Self {
+            inner: LoadStep { start, end, torque },
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -145,7 +167,10 @@ pub struct PySimResult {
 const MAX_RECORDED_SAMPLES: usize = 20_000_000;
 
 /// Copies one vector field of every record into an (N, 2) array.
-fn column(records: &[SimRecord<f64, 2>], field: fn(&SimRecord<f64, 2>) -> Vector2<f64>) -> Array2<f64> {
+fn column(
+    records: &[SimRecord<f64, 2>],
+    field: fn(&SimRecord<f64, 2>) -> Vector2<f64>,
+) -> Array2<f64> {
     let mut out = Array2::zeros((records.len(), 2));
     for (k, r) in records.iter().enumerate() {
         let v = field(r);
@@ -189,7 +214,8 @@ pub fn simulate(
         Some(o) => {
             if c.is_some() || method.is_some() || dt.is_some() {
                 return Err(parameter(
-                    "pass either observer or c/method/dt, not both: the observer carries its own".to_owned(),
+                    "pass either observer or c/method/dt, not both: the observer carries its own"
+                        .to_owned(),
                 ));
             }
             o.borrow().inner.clone()
@@ -212,9 +238,13 @@ pub fn simulate(
             .collect::<PyResult<_>>()
             .map_err(|_| parameter("reference must be a pair of waveforms".to_owned()))?;
         if waves.len() != 2 {
-            return Err(parameter(format!("reference must hold 2 waveforms, got {}", waves.len())));
+            return Err(parameter(format!(
+                "reference must hold 2 waveforms, got {}",
+                waves.len()
+            )));
         }
-        config.reference = Reference::new([waveform(&waves[0], 0)?, waveform(&waves[1], 1)?]).map_err(to_py)?;
+        config.reference =
+            Reference::new([waveform(&waves[0], 0)?, waveform(&waves[1], 1)?]).map_err(to_py)?;
     }
     let default_gains = config.controller;
     config.controller = ComputedTorque::new(
@@ -260,7 +290,9 @@ pub fn simulate(
         t: t.into_pyarray(py).unbind(),
         theta: column(&records, |r| r.theta).into_pyarray(py).unbind(),
         dtheta: column(&records, |r| r.dtheta).into_pyarray(py).unbind(),
-        dtheta_measured: column(&records, |r| r.dtheta_measured).into_pyarray(py).unbind(),
+        dtheta_measured: column(&records, |r| r.dtheta_measured)
+            .into_pyarray(py)
+            .unbind(),
         theta_ref: column(&records, |r| r.theta_ref).into_pyarray(py).unbind(),
         u: column(&records, |r| r.u).into_pyarray(py).unbind(),
         d: column(&records, |r| r.d).into_pyarray(py).unbind(),
