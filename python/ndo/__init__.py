@@ -24,11 +24,14 @@ from ndo._ndo import (
     Square,
     TwoLinkArm,
     UnstableMethodError,
+    VelocityFilter,
     __version__,
     design_gain,
+    estimate_error,
     lyapunov,
     lyapunov_rate,
     simulate,
+    steady_state_error,
 )
 
 __all__ = [
@@ -46,9 +49,12 @@ __all__ = [
     "Square",
     "TwoLinkArm",
     "UnstableMethodError",
+    "VelocityFilter",
     "__version__",
     "design_gain",
+    "estimate_error",
     "lyapunov",
     "lyapunov_rate",
     "simulate",
+    "steady_state_error",
 ]

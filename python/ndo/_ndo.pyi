@@ -33,11 +33,14 @@ __all__ = [
     "Square",
     "TwoLinkArm",
     "UnstableMethodError",
+    "VelocityFilter",
     "__version__",
     "design_gain",
+    "estimate_error",
     "lyapunov",
     "lyapunov_rate",
     "simulate",
+    "steady_state_error",
 ]
 
 _Pair: TypeAlias = Sequence[float] | npt.NDArray[np.float64]
@@ -243,6 +246,7 @@ class Observer:
         dtheta: npt.ArrayLike,
         u: npt.ArrayLike,
         dt: npt.NDArray[np.float64] | None = None,
+        u0: _Pair | None = None,
     ) -> _Matrix:
         """Run over a time-first log and return d̂ as an (N, 2) array.
 
@@ -250,6 +254,8 @@ class Observer:
         of the result uses u_0..u_{k−1}: it equals, bit for bit, a loop of
         step(theta[k], dtheta[k], u[k-1]) with u = 0 before the first row.
         dt[k] = t_k − t_{k−1} selects a per-row period (dt[0] is unused).
+        u0 is the input that acted before the first row (default zeros); to
+        process a long log in chunks, pass the previous chunk's last u.
         Continues from the current state (call reset() for a fresh start);
         releases the GIL. A rejected row raises, naming the row, and leaves
         the observer as it was before the call.
@@ -271,6 +277,36 @@ class Observer:
     @property
     def max_error_gain_eigenvalue(self) -> float:
         """Largest |λ(L(θ))| over the arm's configurations, 1/s."""
+
+@final
+class VelocityFilter:
+    """A per-joint low-pass filter for measured velocities, as the paper puts
+    in front of the NDO: kind "lowpass" (first order, exact for held input),
+    "butterworth" (second order, bilinear with prewarping) or "none", with
+    cutoff_hz below the Nyquist frequency 1/(2 dt). It starts at steady state
+    on its first sample."""
+
+    def __new__(
+        cls,
+        kind: Literal["none", "lowpass", "first-order", "butterworth"],
+        cutoff_hz: float,
+        dt: float,
+    ) -> Self: ...
+    def process(self, x: _Pair) -> tuple[float, float]:
+        """Filter one sample."""
+    def run(self, x: npt.ArrayLike) -> _Matrix:
+        """Filter a time-first (N, 2) array, continuing from the current state."""
+    def reset(self) -> None:
+        """Forget the past."""
+
+def estimate_error(
+    t: npt.NDArray[np.float64], d: npt.ArrayLike, d_hat: npt.ArrayLike, t0: float = 0.0
+) -> tuple[_Vector, _Vector]:
+    """Per-joint RMS and peak of d − d_hat over the rows with t ≥ t0."""
+
+def steady_state_error(theta_ref: npt.ArrayLike, theta: npt.ArrayLike) -> _Vector:
+    """Per-joint RMS of theta_ref − theta over the final quarter of every
+    finished interval in which the reference is constant (NaN if none)."""
 
 def design_gain(arm: TwoLinkArm, dtheta2_max: float, rate: float) -> float:
     """The c that guarantees V decays at rate (1/s) while |θ̇2| ≤ dtheta2_max:

@@ -287,8 +287,10 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
     /// estimate to `emit(k, d̂_k)`.
     ///
     /// Row k holds θ_k and θ̇_k sampled at t_k and the input u_k applied from
-    /// t_k on, so d̂_k is `step(θ_k, θ̇_k, u_{k−1})` with u = 0 before the first
-    /// row: the result is identical, bit for bit, to that loop of steps. A
+    /// t_k on, so d̂_k is `step(θ_k, θ̇_k, u_{k−1})` with `u_before` the input
+    /// that acted before the first row (zeros for a log that starts the
+    /// observer; the last row's u of the previous chunk for a log read in
+    /// chunks): the result is identical, bit for bit, to that loop of steps. A
     /// row's `dt` (t_k − t_{k−1}) selects the per-step h; `None` uses the
     /// nominal one. The observer continues from its current state; call
     /// [`Self::reset`] first for a fresh start.
@@ -299,11 +301,12 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
     pub fn run_log(
         &mut self,
         len: usize,
+        u_before: SVector<T, N>,
         mut row: impl FnMut(usize) -> LogRow<T, N>,
         mut emit: impl FnMut(usize, SVector<T, N>),
     ) -> Result<(), RowError> {
         let checkpoint = self.state;
-        let mut u_prev = SVector::zeros();
+        let mut u_prev = u_before;
         for k in 0..len {
             let r = row(k);
             let h = r.dt.unwrap_or(self.h);

@@ -6,8 +6,10 @@
 mod arm;
 mod convert;
 mod errors;
+mod filter;
 mod friction;
 mod lyapunov;
+mod metrics;
 mod observer;
 mod sim;
 
@@ -20,9 +22,13 @@ mod ndo_module {
         InputError, NdoError, ParameterError, SimulationError, UnstableMethodError,
     };
     #[pymodule_export]
+    use super::filter::PyVelocityFilter;
+    #[pymodule_export]
     use super::friction::{PyCoulombViscous, PyRevisedFriction};
     #[pymodule_export]
     use super::lyapunov::{design_gain, lyapunov, lyapunov_rate};
+    #[pymodule_export]
+    use super::metrics::{estimate_error, steady_state_error};
     #[pymodule_export]
     use super::observer::{PyCertificate, PyObserver};
     #[pymodule_export]

@@ -94,7 +94,7 @@ impl PyObserver {
     }
 
     /// Runs over a time-first log; see the stub for the row convention.
-    #[pyo3(signature = (theta, dtheta, u, dt=None))]
+    #[pyo3(signature = (theta, dtheta, u, dt=None, u0=None))]
     fn run<'py>(
         &mut self,
         py: Python<'py>,
@@ -102,7 +102,9 @@ impl PyObserver {
         dtheta: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
         dt: Option<&Bound<'py, PyAny>>,
+        u0: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let u_before = vec2_or(u0, "u0", Vector2::zeros())?;
         let theta = readonly2(theta, "theta")?;
         let dtheta = readonly2(dtheta, "dtheta")?;
         let u = readonly2(u, "u")?;
@@ -136,6 +138,7 @@ impl PyObserver {
             observer
                 .run_log(
                     n,
+                    u_before,
                     |k| LogRow {
                         theta: Vector2::new(th[(k, 0)], th[(k, 1)]),
                         dtheta: Vector2::new(w[(k, 0)], w[(k, 1)]),

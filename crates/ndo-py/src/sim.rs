@@ -257,15 +257,7 @@ pub fn simulate(
     config.noise_seed = seed;
     config.velocity_filter = match velocity_filter {
         None => LowPassSpec::None,
-        Some((kind, cutoff)) => match kind.as_str() {
-            "lowpass" | "first-order" => LowPassSpec::FirstOrder(cutoff),
-            "butterworth" => LowPassSpec::Butterworth(cutoff),
-            other => {
-                return Err(parameter(format!(
-                    "velocity_filter kind = {other:?} is invalid: expected \"lowpass\" or \"butterworth\""
-                )));
-            }
-        },
+        Some((kind, cutoff)) => crate::filter::spec(&kind, cutoff)?,
     };
     config.initial = ArmState {
         theta: vec2_or(theta0, "theta0", Vector2::zeros())?,
