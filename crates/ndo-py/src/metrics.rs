@@ -9,6 +9,9 @@ use pyo3::prelude::*;
 use crate::convert::{array1, readonly2, rows2};
 use crate::errors::input;
 
+/// A (2,) float64 array.
+type Vector<'py> = Bound<'py, PyArray1<f64>>;
+
 /// RMS and peak of `d − d_hat` over the rows with `t ≥ t0`.
 #[pyfunction]
 #[pyo3(signature = (t, d, d_hat, t0=0.0))]
@@ -18,7 +21,7 @@ pub fn estimate_error<'py>(
     d: &Bound<'py, PyAny>,
     d_hat: &Bound<'py, PyAny>,
     t0: f64,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+) -> PyResult<(Vector<'py>, Vector<'py>)> {
     let d = readonly2(d, "d")?;
     let d_hat = readonly2(d_hat, "d_hat")?;
     let n = rows2(&d, "d")?;
