@@ -230,3 +230,21 @@ def test_stub_matches_the_module():
         check=False,
     )
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_a_step_through_the_binding_allocates_nothing_on_the_rust_heap(arm):
+    import ndo._ndo
+
+    obs = ndo.Observer(arm, 50.0, 1e-3)
+    samples = [((0.001 * k, 0.2), (0.1, 0.2 + 0.01 * k), (0.1, 0.0)) for k in range(1000)]
+    arrays = [tuple(np.array(v) for v in s) for s in samples]
+    obs.step(*samples[0])
+    before = ndo._ndo._heap_allocations()
+    for s in samples:
+        obs.step(*s)
+    for s in arrays:
+        obs.step(*s)
+    assert ndo._ndo._heap_allocations() == before
+    # The counter does count: a batch run allocates its output.
+    obs.run(np.zeros((10, 2)), np.zeros((10, 2)), np.zeros((10, 2)))
+    assert ndo._ndo._heap_allocations() > before

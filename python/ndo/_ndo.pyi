@@ -35,6 +35,7 @@ __all__ = [
     "UnstableMethodError",
     "VelocityFilter",
     "__version__",
+    "_heap_allocations",
     "design_gain",
     "estimate_error",
     "lyapunov",
@@ -307,6 +308,10 @@ def estimate_error(
 def steady_state_error(theta_ref: npt.ArrayLike, theta: npt.ArrayLike) -> _Vector:
     """Per-joint RMS of theta_ref − theta over the final quarter of every
     finished interval in which the reference is constant (NaN if none)."""
+
+def _heap_allocations() -> int:
+    """Rust heap allocations the extension has made so far (a diagnostic:
+    a step makes none; Python objects are not counted)."""
 
 def design_gain(arm: TwoLinkArm, dtheta2_max: float, rate: float) -> float:
     """The c that guarantees V decays at rate (1/s) while |θ̇2| ≤ dtheta2_max:

@@ -1,6 +1,6 @@
 //! Closed-form exponential and spectrum of small matrices, without allocation.
 
-use nalgebra::{Complex, Matrix2, SMatrix};
+use nalgebra::{Complex, Matrix2, SMatrix, SVector};
 
 use crate::Scalar;
 
@@ -19,11 +19,25 @@ use crate::Scalar;
 /// near δ = 0 so that sinh(δ)/δ keeps full precision.
 #[inline]
 pub fn exp2<T: Scalar>(a: &Matrix2<T>) -> Matrix2<T> {
+    let (p, q) = exp2_coefficients(a);
+    Matrix2::new(
+        p + q * a[(0, 0)],
+        q * a[(0, 1)],
+        q * a[(1, 0)],
+        p + q * a[(1, 1)],
+    )
+}
+
+/// exp(A) = p I + q A for a 2×2 matrix (Cayley–Hamilton), with (p, q) as in
+/// [`exp2`]. Applying it to a vector as p v + q (A v) costs two fewer
+/// matrix products than forming exp(A).
+#[inline]
+pub fn exp2_coefficients<T: Scalar>(a: &Matrix2<T>) -> (T, T) {
     let half = T::of(0.5);
     let s = (a[(0, 0)] + a[(1, 1)]) * half;
     let d = (a[(0, 0)] - a[(1, 1)]) * half;
     let delta2 = d * d + a[(0, 1)] * a[(1, 0)];
-    // exp(A) = p I + q (A − s I)
+    // exp(A) = p' I + q (A − s I)
     let (p, q) = if delta2 > T::zero() {
         let delta = delta2.sqrt();
         if delta > half {
@@ -43,13 +57,22 @@ pub fn exp2<T: Scalar>(a: &Matrix2<T>) -> Matrix2<T> {
         let es = s.exp();
         (es, es)
     };
-    let ps = p - q * s;
-    Matrix2::new(
-        ps + q * a[(0, 0)],
-        q * a[(0, 1)],
-        q * a[(1, 0)],
-        ps + q * a[(1, 1)],
-    )
+    (p - q * s, q)
+}
+
+/// exp(A) v: through [`exp2_coefficients`] for N = 2, otherwise through
+/// [`expm`].
+#[inline]
+pub fn expm_times<T: Scalar, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    v: &SVector<T, N>,
+) -> SVector<T, N> {
+    if N == 2 {
+        let (p, q) = exp2_coefficients(&a.fixed_view::<2, 2>(0, 0).into_owned());
+        v * p + (a * v) * q
+    } else {
+        expm(a) * v
+    }
 }
 
 /// exp(A) for an N×N matrix: the closed form for N = 2, otherwise scaling

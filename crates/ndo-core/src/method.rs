@@ -3,10 +3,10 @@
 use core::fmt;
 use core::str::FromStr;
 
-use nalgebra::{Complex, SMatrix};
+use nalgebra::{Complex, SMatrix, SVector};
 
 use crate::Scalar;
-use crate::matrix_exp::{eigenvalues2, expm, modulus, spectral_radius};
+use crate::matrix_exp::{eigenvalues2, expm, expm_times, modulus, spectral_radius};
 
 /// Discretization of ż = L (w − z), w = G(θ, θ̇) − T − p(θ̇), over one sample
 /// period [t_{k−1}, t_k] of length h (DESIGN.md §4).
@@ -75,6 +75,26 @@ impl Method {
                 let a3 = a * T::of(1.0 / 3.0);
                 let a2 = a * T::of(0.5);
                 eye + a * (eye + a2 * (eye + a3 * (eye + a4)))
+            }
+        }
+    }
+
+    /// Φ v for A = −L h, without forming Φ: the step's hot path.
+    #[inline]
+    pub(crate) fn propagate<T: Scalar, const N: usize>(
+        self,
+        a: &SMatrix<T, N, N>,
+        v: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        match self {
+            Method::Foh | Method::Zoh => expm_times(a, v),
+            Method::Euler => v + a * v,
+            Method::Rk4 => {
+                // v + A (v + A/2 (v + A/3 (v + A/4 v)))
+                let w = v + a * v * T::of(0.25);
+                let w = v + a * w * T::of(1.0 / 3.0);
+                let w = v + a * w * T::of(0.5);
+                v + a * w
             }
         }
     }

@@ -117,6 +117,9 @@ pub struct Observer<T: Scalar, A: Arm<T, N>, const N: usize> {
     state: ObserverState<T, N>,
     /// Largest |λ(L(θ))| over the arm's configurations, 1/s.
     lambda_max: T,
+    /// 1/h and −h Y for the nominal h, so a step divides by nothing but det J.
+    inv_h: T,
+    neg_h_y: SMatrix<T, N, N>,
 }
 
 impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
@@ -143,6 +146,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
             }
         }
         let zero = SVector::zeros();
+        let neg_h_y = gain.matrix() * -h;
         Ok(Self {
             arm,
             gain,
@@ -155,6 +159,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
                 last: None,
             },
             lambda_max,
+            inv_h: T::one() / h,
+            neg_h_y,
         })
     }
 
@@ -240,7 +246,14 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         };
         let estimate = match self.state.last {
             None => self.state.estimate,
-            Some(last) => self.update(&last, &sample, &u, h)?,
+            Some(last) => {
+                let (inv_h, neg_h_y) = if h == self.h {
+                    (self.inv_h, self.neg_h_y)
+                } else {
+                    (T::one() / h, self.gain.matrix() * -h)
+                };
+                self.update(&last, &sample, &u, inv_h, &neg_h_y)?
+            }
         };
         if !estimate.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFiniteEstimate);
@@ -258,7 +271,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         last: &Sample<T, N>,
         now: &Sample<T, N>,
         u: &SVector<T, N>,
-        h: T,
+        inv_h: T,
+        neg_h_y: &SMatrix<T, N, N>,
     ) -> Result<SVector<T, N>, Error> {
         let y = self.gain.matrix();
         let held = last.bias - u; // w0 + p0 = G_{k−1} − T
@@ -269,8 +283,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
                 .arm
                 .inertia_and_inverse(&last.theta)
                 .ok_or(Error::SingularInertia)?;
-            let phi = self.method.propagator(&(y * j_inv * -h));
-            return Ok(held + y * jump + phi * (previous - held));
+            let a = neg_h_y * j_inv;
+            return Ok(held + y * jump + self.method.propagate(&a, &(previous - held)));
         }
         let mid = (last.theta + now.theta) * T::of(0.5);
         let (j, j_inv) = self
@@ -278,9 +292,9 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
             .inertia_and_inverse(&mid)
             .ok_or(Error::SingularInertia)?;
         // a = L⁻¹σ, with L⁻¹ = J Y⁻¹ and σ = (w1 − w0)/h.
-        let a = j * ((self.gain.inverse() * (now.bias - last.bias) - jump) / h);
-        let phi = self.method.propagator(&(y * j_inv * -h));
-        Ok((now.bias - u) - a + phi * (previous - held + a))
+        let a = j * ((self.gain.inverse() * (now.bias - last.bias) - jump) * inv_h);
+        let m = neg_h_y * j_inv; // −L h
+        Ok((now.bias - u) - a + self.method.propagate(&m, &(previous - held + a)))
     }
 
     /// Runs the observer over a log of `len` rows, in order, handing each

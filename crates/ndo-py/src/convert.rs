@@ -21,14 +21,14 @@ pub fn vec2(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector2<f64>> {
             }
         }
     } else if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
-        let view = arr.readonly();
-        let a = view.as_array();
-        if a.len() == 2 {
-            return Ok(Vector2::new(a[0], a[1]));
+        // get_owned copies each value out without registering a borrow, so
+        // the numpy path allocates nothing either.
+        let len = arr.len();
+        if let (2, Some(a), Some(b)) = (len, arr.get_owned([0]), arr.get_owned([1])) {
+            return Ok(Vector2::new(a, b));
         }
         return Err(input(format!(
-            "{name} must have length 2, got an array of length {}",
-            a.len()
+            "{name} must have length 2, got an array of length {len}"
         )));
     }
     match obj.extract::<[f64; 2]>() {

@@ -8,6 +8,7 @@ mod convert;
 mod errors;
 mod filter;
 mod friction;
+mod heap;
 mod lyapunov;
 mod metrics;
 mod observer;
@@ -25,6 +26,8 @@ mod ndo_module {
     use super::filter::PyVelocityFilter;
     #[pymodule_export]
     use super::friction::{PyCoulombViscous, PyRevisedFriction};
+    #[pymodule_export]
+    use super::heap::_heap_allocations;
     #[pymodule_export]
     use super::lyapunov::{design_gain, lyapunov, lyapunov_rate};
     #[pymodule_export]

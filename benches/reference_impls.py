@@ -1,0 +1,130 @@
+"""Two independent implementations of the observer's default step, written
+straight from DESIGN.md §4 in the z form (not the d̂ form ndo-core uses):
+
+    w = G(θ, θ̇) − T − Y θ̇,   s = (w1 − w0) / h,   L = Y J(θ_mid)⁻¹
+    z_k = w1 − L⁻¹ s + exp(−L h) (z_{k−1} − w0 + L⁻¹ s),   d̂_k = z_k + Y θ̇_k
+
+One in NumPy (exp(−L h) by eigendecomposition), one in plain Python floats
+(the same through complex arithmetic). They are the benchmarks' baselines
+and a cross-check of the core: their estimates must match ndo's.
+"""
+
+from __future__ import annotations
+
+import cmath
+import math
+
+import numpy as np
+
+
+class NumpyObserver:
+    """foh step with numpy arrays."""
+
+    def __init__(self, j1, j2, j3, x, g1, g2, c, h):
+        self.p = (j1, j2, j3, x, g1, g2)
+        self.y = c * np.array([[1.0, 0.0], [1.0, 1.0]])
+        self.h = h
+        self.z = None
+        self.last = None
+
+    def _inertia(self, th):
+        j1, j2, j3, x, _, _ = self.p
+        c2 = np.cos(th[1])
+        return np.array([[j1 + 2 * x * c2, j2 + x * c2], [j2 + x * c2, j3]])
+
+    def _bias(self, th, w):
+        _, _, _, x, g1, g2 = self.p
+        hs = x * np.sin(th[1])
+        g12 = g2 * np.cos(th[0] + th[1])
+        return np.array(
+            [
+                -hs * (2 * w[0] * w[1] + w[1] ** 2) + g1 * np.cos(th[0]) + g12,
+                hs * w[0] ** 2 + g12,
+            ]
+        )
+
+    def step(self, theta, dtheta, u):
+        th, w, u = np.asarray(theta, float), np.asarray(dtheta, float), np.asarray(u, float)
+        g = self._bias(th, w)
+        if self.last is None:
+            self.z = -self.y @ w  # d̂_0 = 0
+            self.last = (th, w, g)
+            return self.z + self.y @ w
+        th0, w0_, g0 = self.last
+        w0 = g0 - u - self.y @ w0_
+        w1 = g - u - self.y @ w
+        slope = (w1 - w0) / self.h
+        j = self._inertia(0.5 * (th0 + th))
+        lam, vec = np.linalg.eig(self.y @ np.linalg.inv(j))
+        phi = (vec @ np.diag(np.exp(-lam * self.h)) @ np.linalg.inv(vec)).real
+        l_inv_s = j @ np.linalg.solve(self.y, slope)
+        self.z = w1 - l_inv_s + phi @ (self.z - w0 + l_inv_s)
+        self.last = (th, w, g)
+        return self.z + self.y @ w
+
+
+class PythonObserver:
+    """foh step with plain floats (2×2 algebra written out)."""
+
+    def __init__(self, j1, j2, j3, x, g1, g2, c, h):
+        self.p = (j1, j2, j3, x, g1, g2)
+        self.c = c
+        self.h = h
+        self.z = None
+        self.last = None
+
+    def _bias(self, th1, th2, w1, w2):
+        _, _, _, x, g1, g2 = self.p
+        hs = x * math.sin(th2)
+        g12 = g2 * math.cos(th1 + th2)
+        return (-hs * (2 * w1 * w2 + w2 * w2) + g1 * math.cos(th1) + g12, hs * w1 * w1 + g12)
+
+    def step(self, theta, dtheta, u):
+        j1, j2, j3, x, _, _ = self.p
+        c, h = self.c, self.h
+        th1, th2 = theta
+        w1, w2 = dtheta
+        u1, u2 = u
+        g = self._bias(th1, th2, w1, w2)
+        p = (c * w1, c * (w1 + w2))  # Y θ̇
+        if self.last is None:
+            self.z = (-p[0], -p[1])
+            self.last = (th1, th2, p, g)
+            return (0.0, 0.0)
+        _, a2, p0, g0 = self.last
+        wa = (g0[0] - u1 - p0[0], g0[1] - u2 - p0[1])
+        wb = (g[0] - u1 - p[0], g[1] - u2 - p[1])
+        s = ((wb[0] - wa[0]) / h, (wb[1] - wa[1]) / h)
+        c2 = math.cos(0.5 * (a2 + th2))
+        m11, m12, m22 = j1 + 2 * x * c2, j2 + x * c2, j3
+        det = m11 * m22 - m12 * m12
+        i11, i12, i22 = m22 / det, -m12 / det, m11 / det
+        # L = Y J⁻¹ with Y = c [[1, 0], [1, 1]]
+        l11, l12 = c * i11, c * i12
+        l21, l22 = c * (i11 + i12), c * (i12 + i22)
+        # L⁻¹ s = J Y⁻¹ s, Y⁻¹ = (1/c) [[1, 0], [−1, 1]]
+        ys = (s[0] / c, (s[1] - s[0]) / c)
+        ls = (m11 * ys[0] + m12 * ys[1], m12 * ys[0] + m22 * ys[1])
+        # exp(−L h) through the eigenvalues (complex when they are)
+        tr, dt_ = l11 + l22, l11 * l22 - l12 * l21
+        root = cmath.sqrt(tr * tr / 4 - dt_)
+        la, lb = tr / 2 + root, tr / 2 - root
+        ea, eb = cmath.exp(-la * h), cmath.exp(-lb * h)
+        # Sylvester: exp(−Lh) = (ea (L − lb I) − eb (L − la I)) / (la − lb)
+        if abs(la - lb) > 1e-12 * abs(la):
+            k = 1 / (la - lb)
+            f11 = (ea * (l11 - lb) - eb * (l11 - la)) * k
+            f12 = (ea - eb) * l12 * k
+            f21 = (ea - eb) * l21 * k
+            f22 = (ea * (l22 - lb) - eb * (l22 - la)) * k
+        else:  # repeated eigenvalue: exp(−la h) (I − h (L − la I))
+            f11, f12 = ea * (1 - h * (l11 - la)), -ea * h * l12
+            f21, f22 = -ea * h * l21, ea * (1 - h * (l22 - la))
+        v = (self.z[0] - wa[0] + ls[0], self.z[1] - wa[1] + ls[1])
+        z = (
+            wb[0] - ls[0] + (f11 * v[0] + f12 * v[1]).real,
+            wb[1] - ls[1] + (f21 * v[0] + f22 * v[1]).real,
+        )
+        self.z = z
+        self.last = (th1, th2, p, g)
+        return (z[0] + p[0], z[1] + p[1])

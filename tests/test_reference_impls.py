@@ -1,0 +1,36 @@
+"""The benchmarks' baselines (benches/reference_impls.py) are the same
+observer: written from DESIGN.md in the z form, they match ndo-core's d̂-form
+step on a closed-loop run."""
+
+import os
+import sys
+
+import numpy as np
+import pytest
+
+import ndo
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benches"))
+from reference_impls import NumpyObserver, PythonObserver
+
+
+@pytest.mark.parametrize("impl", [NumpyObserver, PythonObserver])
+@pytest.mark.parametrize("c", [1.0, 50.0])
+def test_reference_implementations_match_ndo(impl, c):
+    links = dict(m1=1.0, m2=0.7, l1=0.3, lc1=0.15, lc2=0.12, i1=0.008, i2=0.004, g=9.81)
+    arm = ndo.TwoLinkArm.from_links(**links)
+    sim = ndo.simulate(arm, duration=1.5)
+    ref = impl(arm.j1, arm.j2, arm.j3, arm.x, arm.g1, arm.g2, c, 1e-3)
+    obs = ndo.Observer(arm, c, 1e-3)
+    u_prev = (0.0, 0.0)
+    scale = np.abs(sim.d).max() + np.abs(sim.u).max()
+    worst = 0.0
+    for k in range(len(sim.t)):
+        th, w = tuple(sim.theta[k]), tuple(sim.dtheta_measured[k])
+        a = np.array(ref.step(th, w, u_prev))
+        b = np.array(obs.step(th, w, u_prev))
+        worst = max(worst, np.abs(a - b).max())
+        u_prev = tuple(sim.u[k])
+    # The z form subtracts p = Y θ̇ (up to c · 4 rad/s) from itself, so it
+    # loses about c·|θ̇| ulps that the d̂ form keeps.
+    assert worst < 1e-12 * (scale + c * 4.0), worst
