@@ -12,6 +12,7 @@ line, plotting and data I/O.
 from ndo._ndo import (
     Certificate,
     CoulombViscous,
+    Health,
     InputError,
     LoadStep,
     NdoError,
@@ -37,6 +38,7 @@ from ndo._ndo import (
 __all__ = [
     "Certificate",
     "CoulombViscous",
+    "Health",
     "InputError",
     "LoadStep",
     "NdoError",

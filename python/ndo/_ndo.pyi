@@ -21,6 +21,7 @@ __version__: Final[str]
 __all__ = [
     "Certificate",
     "CoulombViscous",
+    "Health",
     "InputError",
     "LoadStep",
     "NdoError",
@@ -36,6 +37,7 @@ __all__ = [
     "VelocityFilter",
     "__version__",
     "_heap_allocations",
+    "_rebuild_observer",
     "design_gain",
     "estimate_error",
     "lyapunov",
@@ -214,6 +216,18 @@ class Observer:
     but biased by about (dt/2) Y θ̈), "rk4" and "euler" (explicit; refused
     with UnstableMethodError where they would diverge). d0 is the initial
     estimate.
+
+    The guard, all off by default: a sample with |θ̇_i| > dtheta_max[i] or
+    |u_i| > u_max[i] (use inf for no limit on a joint), or a step_dt period
+    more than dt_ratio_max times away from dt, is rejected like a NaN.
+    on_fault="raise" raises InputError and leaves the observer unchanged;
+    on_fault="hold" returns the held estimate instead and counts the fault
+    in health (the next good sample restarts the hold). Samples with
+    |θ̇2| > certified_dtheta2_max are accepted but counted as uncertified.
+    saturation clamps each estimate to ±saturation[i].
+
+    Observers pickle and copy: a restored one continues bit-identically
+    (health.last_fault is not kept).
     """
 
     def __new__(
@@ -223,7 +237,26 @@ class Observer:
         dt: float,
         method: _Method = "foh",
         d0: _Pair | None = None,
+        *,
+        dtheta_max: _Pair | None = None,
+        u_max: _Pair | None = None,
+        dt_ratio_max: float | None = None,
+        certified_dtheta2_max: float | None = None,
+        saturation: _Pair | None = None,
+        on_fault: Literal["raise", "hold"] = "raise",
     ) -> Self: ...
+    @property
+    def health(self) -> Health:
+        """Accepted, rejected, held, uncertified and saturated samples, and
+        the largest λ(L)·h seen."""
+    def reset_health(self) -> None:
+        """Start a new health record."""
+    @property
+    def on_fault(self) -> Literal["raise", "hold"]: ...
+    def __copy__(self) -> Observer: ...
+    def __deepcopy__(self, memo: object, /) -> Observer: ...
+    def __reduce__(self) -> tuple[object, ...]: ...
+    def __setstate__(self, state: object, /) -> None: ...
     def step(self, theta: _Pair, dtheta: _Pair, u: _Pair) -> tuple[float, float]:
         """One sample: d̂_k = step(θ_k, θ̇_k, u_{k−1}).
 
@@ -309,6 +342,28 @@ def steady_state_error(theta_ref: npt.ArrayLike, theta: npt.ArrayLike) -> _Vecto
     """Per-joint RMS of theta_ref − theta over the final quarter of every
     finished interval in which the reference is constant (NaN if none)."""
 
+@final
+class Health:
+    """What an observer has seen since it was built or reset_health()."""
+
+    @property
+    def accepted(self) -> int: ...
+    @property
+    def rejected(self) -> int: ...
+    @property
+    def held(self) -> int: ...
+    @property
+    def uncertified(self) -> int: ...
+    @property
+    def saturated(self) -> int: ...
+    @property
+    def max_lambda_h(self) -> float: ...
+    @property
+    def last_fault(self) -> str | None: ...
+
+def _rebuild_observer(
+    cls: type[Observer], args: tuple[object, ...], kwargs: dict[str, object]
+) -> Observer: ...
 def _heap_allocations() -> int:
     """Rust heap allocations the extension has made so far (a diagnostic:
     a step makes none; Python objects are not counted)."""

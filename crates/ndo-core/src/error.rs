@@ -59,6 +59,26 @@ pub enum Error {
         /// The offending value.
         value: f64,
     },
+    /// A step input is finite but beyond its configured plausibility limit.
+    OutOfRange {
+        /// The argument: `"dtheta"` or `"u"`.
+        name: &'static str,
+        /// The joint index.
+        index: usize,
+        /// The offending value.
+        value: f64,
+        /// The configured limit on its magnitude.
+        limit: f64,
+    },
+    /// A per-step sample time far from the nominal one.
+    SampleTimeOutOfRange {
+        /// The sample time given, s.
+        h: f64,
+        /// The nominal sample time, s.
+        nominal: f64,
+        /// The configured ratio limit.
+        ratio: f64,
+    },
     /// A step's sample time is not positive.
     InvalidSampleTime {
         /// The sample time given, in s.
@@ -111,6 +131,20 @@ impl fmt::Display for Error {
             Error::NonFiniteInput { name, index, value } => {
                 write!(f, "{name}[{index}] = {value} is not finite")
             }
+            Error::OutOfRange {
+                name,
+                index,
+                value,
+                limit,
+            } => write!(
+                f,
+                "{name}[{index}] = {value} is beyond the configured limit ±{limit}: sample rejected"
+            ),
+            Error::SampleTimeOutOfRange { h, nominal, ratio } => write!(
+                f,
+                "h = {h:e} s is more than {ratio} times away from the nominal {nominal:e} s: \
+                 sample rejected"
+            ),
             Error::InvalidSampleTime { h } => {
                 write!(
                     f,

@@ -6,6 +6,7 @@ use crate::Scalar;
 use crate::arm::Arm;
 use crate::error::{Error, check_finite_input};
 use crate::gain::Gain;
+use crate::guard::{FaultPolicy, Guard, Health};
 use crate::matrix_exp::spectral_radius;
 use crate::method::Method;
 
@@ -47,6 +48,35 @@ impl core::fmt::Display for RowError {
 }
 
 impl core::error::Error for RowError {}
+
+/// The outcome of a sample that passed every check.
+#[derive(Debug, Clone, Copy)]
+struct Evaluated<T: Scalar, const N: usize> {
+    state: ObserverState<T, N>,
+    lambda_h: T,
+    saturated: bool,
+    uncertified: bool,
+}
+
+/// Rejects a vector with an entry beyond ±limit, naming it.
+#[inline]
+fn check_limit<T: Scalar, const N: usize>(
+    name: &'static str,
+    v: &SVector<T, N>,
+    limit: &SVector<T, N>,
+) -> Result<(), Error> {
+    for (index, (x, l)) in v.iter().zip(limit.iter()).enumerate() {
+        if x.abs() > *l {
+            return Err(Error::OutOfRange {
+                name,
+                index,
+                value: x.to_f64(),
+                limit: l.to_f64(),
+            });
+        }
+    }
+    Ok(())
+}
 
 /// Everything an observer remembers between steps: a plain `Copy` value, so a
 /// controller can checkpoint it and roll back with [`Observer::restore`].
@@ -120,6 +150,8 @@ pub struct Observer<T: Scalar, A: Arm<T, N>, const N: usize> {
     /// 1/h and −h Y for the nominal h, so a step divides by nothing but det J.
     inv_h: T,
     neg_h_y: SMatrix<T, N, N>,
+    guard: Guard<T, N>,
+    health: Health<T>,
 }
 
 impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
@@ -161,6 +193,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
             lambda_max,
             inv_h: T::one() / h,
             neg_h_y,
+            guard: Guard::default(),
+            health: Health::default(),
         })
     }
 
@@ -176,12 +210,46 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         Ok(self)
     }
 
+    /// Sets the plausibility limits, saturation and fault policy.
+    ///
+    /// # Errors
+    /// As [`Guard::validate`].
+    pub fn with_guard(mut self, guard: Guard<T, N>) -> Result<Self, Error> {
+        guard.validate()?;
+        self.guard = guard;
+        Ok(self)
+    }
+
+    /// The guard in force.
+    pub fn guard(&self) -> &Guard<T, N> {
+        &self.guard
+    }
+
+    /// What the observer has seen: accepted, rejected, held, uncertified and
+    /// saturated samples, and the largest λ(L)·h.
+    pub fn health(&self) -> Health<T> {
+        self.health
+    }
+
+    /// Starts a new health record.
+    pub fn reset_health(&mut self) {
+        self.health = Health::default();
+    }
+
+    /// Replaces the health record (for restoring a checkpoint).
+    pub fn set_health(&mut self, health: Health<T>) {
+        self.health = health;
+    }
+
     /// One step at the nominal sample time: d̂_k = step(θ_k, θ̇_k, u_{k−1}).
     ///
     /// # Errors
     /// [`Error::NonFiniteInput`] naming the argument and joint if an input is
-    /// not finite, [`Error::NonFiniteEstimate`] if finite inputs are so large
-    /// that the estimate would overflow. On error the observer is unchanged.
+    /// not finite, [`Error::OutOfRange`] if it is beyond a limit of the
+    /// [`Guard`], [`Error::NonFiniteEstimate`] if finite inputs are so large
+    /// that the estimate would overflow. On error the observer is unchanged
+    /// (only its [`Health`] counts the fault). Under [`FaultPolicy::Hold`] a
+    /// rejected sample returns the held estimate instead of an error.
     #[inline]
     pub fn step(
         &mut self,
@@ -196,8 +264,9 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
     ///
     /// # Errors
     /// As [`Self::step`], plus [`Error::InvalidSampleTime`] for `h` not finite
-    /// and > 0, and [`Error::UnstableMethod`] if `h` is past the method's
-    /// stability limit.
+    /// and > 0, [`Error::SampleTimeOutOfRange`] if `h` is further from the
+    /// nominal one than the guard allows, and [`Error::UnstableMethod`] if
+    /// `h` is past the method's stability limit.
     #[inline]
     pub fn step_dt(
         &mut self,
@@ -206,15 +275,38 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         u: SVector<T, N>,
         h: T,
     ) -> Result<SVector<T, N>, Error> {
-        let next = self.peek(theta, dtheta, u, h)?;
-        self.state = next;
-        Ok(next.estimate)
+        match self.evaluate(theta, dtheta, u, h) {
+            Ok(next) => {
+                let health = &mut self.health;
+                health.accepted += 1;
+                health.uncertified += u64::from(next.uncertified);
+                health.saturated += u64::from(next.saturated);
+                if next.lambda_h > health.max_lambda_h {
+                    health.max_lambda_h = next.lambda_h;
+                }
+                self.state = next.state;
+                Ok(next.state.estimate)
+            }
+            Err(error) => {
+                self.health.rejected += 1;
+                self.health.last_fault = Some(error);
+                match self.guard.policy {
+                    FaultPolicy::Reject => Err(error),
+                    FaultPolicy::Hold => {
+                        self.health.held += 1;
+                        self.state.last = None;
+                        Ok(self.state.estimate)
+                    }
+                }
+            }
+        }
     }
 
-    /// The state a step would lead to, without taking it.
+    /// The state a step would lead to, without taking it (and without
+    /// touching the health record).
     ///
     /// # Errors
-    /// As [`Self::step_dt`].
+    /// As [`Self::step_dt`] under [`FaultPolicy::Reject`].
     pub fn peek(
         &self,
         theta: SVector<T, N>,
@@ -222,11 +314,38 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         u: SVector<T, N>,
         h: T,
     ) -> Result<ObserverState<T, N>, Error> {
+        self.evaluate(theta, dtheta, u, h).map(|next| next.state)
+    }
+
+    /// Validates a sample against the guard and computes the next state.
+    #[inline(always)]
+    fn evaluate(
+        &self,
+        theta: SVector<T, N>,
+        dtheta: SVector<T, N>,
+        u: SVector<T, N>,
+        h: T,
+    ) -> Result<Evaluated<T, N>, Error> {
         check_finite_input("theta", &theta)?;
         check_finite_input("dtheta", &dtheta)?;
         check_finite_input("u", &u)?;
+        if let Some(limit) = &self.guard.dtheta_max {
+            check_limit("dtheta", &dtheta, limit)?;
+        }
+        if let Some(limit) = &self.guard.u_max {
+            check_limit("u", &u, limit)?;
+        }
         if !(h.is_finite() && h > T::zero()) {
             return Err(Error::InvalidSampleTime { h: h.to_f64() });
+        }
+        if let Some(ratio) = self.guard.dt_ratio_max {
+            if !(h <= self.h * ratio && h * ratio >= self.h) {
+                return Err(Error::SampleTimeOutOfRange {
+                    h: h.to_f64(),
+                    nominal: self.h.to_f64(),
+                    ratio: ratio.to_f64(),
+                });
+            }
         }
         if let Some(limit) = self.h_max {
             if !(h < limit) {
@@ -244,8 +363,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
             dtheta,
             bias,
         };
-        let estimate = match self.state.last {
-            None => self.state.estimate,
+        let (mut estimate, lambda_h) = match self.state.last {
+            None => (self.state.estimate, T::zero()),
             Some(last) => {
                 let (inv_h, neg_h_y) = if h == self.h {
                     (self.inv_h, self.neg_h_y)
@@ -258,9 +377,27 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         if !estimate.iter().all(|v| v.is_finite()) {
             return Err(Error::NonFiniteEstimate);
         }
-        Ok(ObserverState {
-            estimate,
-            last: Some(sample),
+        let mut saturated = false;
+        if let Some(bound) = &self.guard.saturation {
+            for (d, b) in estimate.iter_mut().zip(bound.iter()) {
+                if d.abs() > *b {
+                    *d = d.clamp(-*b, *b);
+                    saturated = true;
+                }
+            }
+        }
+        let uncertified = match &self.guard.certified_dtheta_max {
+            Some(limit) => dtheta.iter().zip(limit.iter()).any(|(w, l)| w.abs() > *l),
+            None => false,
+        };
+        Ok(Evaluated {
+            state: ObserverState {
+                estimate,
+                last: Some(sample),
+            },
+            lambda_h,
+            saturated,
+            uncertified,
         })
     }
 
@@ -273,7 +410,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         u: &SVector<T, N>,
         inv_h: T,
         neg_h_y: &SMatrix<T, N, N>,
-    ) -> Result<SVector<T, N>, Error> {
+    ) -> Result<(SVector<T, N>, T), Error> {
         let y = self.gain.matrix();
         let held = last.bias - u; // w0 + p0 = G_{k−1} − T
         let jump = now.dtheta - last.dtheta;
@@ -284,7 +421,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
                 .inertia_and_inverse(&last.theta)
                 .ok_or(Error::SingularInertia)?;
             let a = neg_h_y * j_inv;
-            return Ok(held + y * jump + self.method.propagate(&a, &(previous - held)));
+            let d = held + y * jump + self.method.propagate(&a, &(previous - held));
+            return Ok((d, self.spectral_radius_of(&a, inv_h)));
         }
         let mid = (last.theta + now.theta) * T::of(0.5);
         let (j, j_inv) = self
@@ -294,7 +432,27 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         // a = L⁻¹σ, with L⁻¹ = J Y⁻¹ and σ = (w1 − w0)/h.
         let a = j * ((self.gain.inverse() * (now.bias - last.bias) - jump) * inv_h);
         let m = neg_h_y * j_inv; // −L h
-        Ok((now.bias - u) - a + self.method.propagate(&m, &(previous - held + a)))
+        let d = (now.bias - u) - a + self.method.propagate(&m, &(previous - held + a));
+        Ok((d, self.spectral_radius_of(&m, inv_h)))
+    }
+
+    /// λ(L)·h for the health record: the spectral radius of −L h in closed
+    /// form for two joints, the configuration-wide bound otherwise.
+    #[inline(always)]
+    fn spectral_radius_of(&self, m: &SMatrix<T, N, N>, inv_h: T) -> T {
+        if N == 2 {
+            let half = T::of(0.5);
+            let s = (m[(0, 0)] + m[(1, 1)]) * half;
+            let d = (m[(0, 0)] - m[(1, 1)]) * half;
+            let delta2 = d * d + m[(0, 1)] * m[(1, 0)];
+            if delta2 >= T::zero() {
+                s.abs() + delta2.sqrt()
+            } else {
+                (s * s - delta2).sqrt()
+            }
+        } else {
+            self.lambda_max / inv_h
+        }
     }
 
     /// Runs the observer over a log of `len` rows, in order, handing each
@@ -319,7 +477,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
         mut row: impl FnMut(usize) -> LogRow<T, N>,
         mut emit: impl FnMut(usize, SVector<T, N>),
     ) -> Result<(), RowError> {
-        let checkpoint = self.state;
+        let checkpoint = (self.state, self.health);
         let mut u_prev = u_before;
         for k in 0..len {
             let r = row(k);
@@ -327,7 +485,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
             match self.step_dt(r.theta, r.dtheta, u_prev, h) {
                 Ok(d) => emit(k, d),
                 Err(error) => {
-                    self.state = checkpoint;
+                    (self.state, self.health) = checkpoint;
                     return Err(RowError { row: k, error });
                 }
             }
@@ -376,6 +534,34 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
     /// A copy of the state, for checkpointing.
     pub fn state(&self) -> ObserverState<T, N> {
         self.state
+    }
+
+    /// A state from its parts, as [`ObserverState::estimate`] and
+    /// [`ObserverState::last_sample`] give them (for serialization). G at the
+    /// last sample is recomputed, so the restored observer continues exactly
+    /// as the original.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteInput`] for a non-finite value.
+    pub fn state_from_parts(
+        &self,
+        estimate: SVector<T, N>,
+        last: Option<(SVector<T, N>, SVector<T, N>)>,
+    ) -> Result<ObserverState<T, N>, Error> {
+        check_finite_input("estimate", &estimate)?;
+        let last = match last {
+            None => None,
+            Some((theta, dtheta)) => {
+                check_finite_input("theta", &theta)?;
+                check_finite_input("dtheta", &dtheta)?;
+                Some(Sample {
+                    theta,
+                    dtheta,
+                    bias: self.arm.bias(&theta, &dtheta),
+                })
+            }
+        };
+        Ok(ObserverState { estimate, last })
     }
 
     /// Rolls back to a state taken from this observer (or one with the same

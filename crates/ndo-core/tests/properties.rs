@@ -2,8 +2,8 @@
 
 use ndo_core::nalgebra::Vector2;
 use ndo_core::{
-    Arm, CoulombViscous, Error, Friction, LinkParameters, Method, RevisedFriction, TwoLinkArm,
-    TwoLinkObserver,
+    Arm, CoulombViscous, Error, FaultPolicy, Friction, Guard, LinkParameters, Method,
+    RevisedFriction, TwoLinkArm, TwoLinkObserver,
 };
 use proptest::prelude::*;
 
@@ -125,6 +125,44 @@ proptest! {
         match obs.step(th, w, u) {
             Ok(d) => prop_assert!(d.iter().all(|x| x.is_finite())),
             Err(_) => prop_assert_eq!(obs.state(), before),
+        }
+    }
+
+    #[test]
+    fn a_guarded_step_never_panics_and_holds_or_rejects_cleanly(
+        bits in prop::collection::vec(any::<u64>(), 7),
+        hold in prop::bool::ANY,
+        limit in 0.1..100.0f64,
+    ) {
+        let guard = Guard {
+            dtheta_max: Some(Vector2::new(limit, limit)),
+            u_max: Some(Vector2::new(limit, f64::INFINITY)),
+            dt_ratio_max: Some(4.0),
+            certified_dtheta_max: Some(Vector2::new(f64::INFINITY, limit / 2.0)),
+            saturation: Some(Vector2::new(limit, limit)),
+            policy: if hold { FaultPolicy::Hold } else { FaultPolicy::Reject },
+        };
+        let mut obs = TwoLinkObserver::paper(TwoLinkArm::default(), 50.0, 1e-3, Method::Foh)
+            .unwrap()
+            .with_guard(guard)
+            .unwrap();
+        obs.step(Vector2::new(0.1, 0.2), Vector2::new(0.3, -0.4), Vector2::zeros()).unwrap();
+        let f = |i: usize| f64::from_bits(bits[i]);
+        let before = obs.state();
+        let result = obs.step_dt(
+            Vector2::new(f(0), f(1)), Vector2::new(f(2), f(3)), Vector2::new(f(4), f(5)), f(6));
+        match result {
+            Ok(d) => {
+                prop_assert!(d.iter().all(|x| x.is_finite() && x.abs() <= limit));
+                if obs.health().rejected == 1 {
+                    prop_assert!(hold);
+                    prop_assert_eq!(d, before.estimate());
+                }
+            }
+            Err(_) => {
+                prop_assert!(!hold);
+                prop_assert_eq!(obs.state(), before);
+            }
         }
     }
 

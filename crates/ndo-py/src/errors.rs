@@ -43,7 +43,9 @@ pub fn to_py(err: Error) -> PyErr {
         Error::UnstableMethod { .. } => UnstableMethodError::new_err(msg),
         Error::NonFiniteInput { .. }
         | Error::NonFiniteEstimate
-        | Error::InvalidSampleTime { .. } => InputError::new_err(msg),
+        | Error::InvalidSampleTime { .. }
+        | Error::OutOfRange { .. }
+        | Error::SampleTimeOutOfRange { .. } => InputError::new_err(msg),
         Error::SimulationDiverged { .. } => SimulationError::new_err(msg),
         _ => ParameterError::new_err(msg),
     }

@@ -33,7 +33,7 @@ mod ndo_module {
     #[pymodule_export]
     use super::metrics::{estimate_error, steady_state_error};
     #[pymodule_export]
-    use super::observer::{PyCertificate, PyObserver};
+    use super::observer::{_rebuild_observer, PyCertificate, PyHealth, PyObserver};
     #[pymodule_export]
     use super::sim::{PyLoadStep, PySimResult, PySine, PySquare, simulate};
 

@@ -1,10 +1,11 @@
 //! `ndo.Observer` and `ndo.Certificate`.
 
 use ndo_core::nalgebra::Vector2;
-use ndo_core::{Certificate, LogRow, Method, TwoLinkObserver};
+use ndo_core::{Certificate, FaultPolicy, Guard, Health, LogRow, Method, TwoLinkObserver};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::arm::PyTwoLinkArm;
 use crate::convert::{array1, readonly2, rows2, vec2, vec2_or};
@@ -27,23 +28,169 @@ pub struct PyObserver {
     pub c: f64,
 }
 
+/// An optional pair argument as a vector.
+fn optional_pair(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<Vector2<f64>>> {
+    match obj.filter(|o| !o.is_none()) {
+        None => Ok(None),
+        Some(o) => vec2(o, name).map(Some),
+    }
+}
+
+/// The health record's counters, as pickled: accepted, rejected, held,
+/// uncertified, saturated, max λh.
+type HealthState = (u64, u64, u64, u64, u64, f64);
+/// The observer's state, as pickled: estimate, last (θ, θ̇) if any, health.
+type ObserverPickle = ((f64, f64), Option<((f64, f64), (f64, f64))>, HealthState);
+
 #[pymethods]
 impl PyObserver {
     #[new]
-    #[pyo3(signature = (arm, c, dt, method="foh", d0=None))]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (
+        arm, c, dt, method="foh", d0=None, *, dtheta_max=None, u_max=None, dt_ratio_max=None,
+        certified_dtheta2_max=None, saturation=None, on_fault="raise"
+    ))]
     fn new(
         arm: &Bound<'_, PyTwoLinkArm>,
         c: f64,
         dt: f64,
         method: &str,
         d0: Option<&Bound<'_, PyAny>>,
+        dtheta_max: Option<&Bound<'_, PyAny>>,
+        u_max: Option<&Bound<'_, PyAny>>,
+        dt_ratio_max: Option<f64>,
+        certified_dtheta2_max: Option<f64>,
+        saturation: Option<&Bound<'_, PyAny>>,
+        on_fault: &str,
     ) -> PyResult<Self> {
         let m = self::method(method)?;
         let d0 = vec2_or(d0, "d0", Vector2::zeros())?;
+        let policy = match on_fault {
+            "raise" => FaultPolicy::Reject,
+            "hold" => FaultPolicy::Hold,
+            other => {
+                return Err(parameter(format!(
+                    "on_fault = {other:?} is invalid: expected \"raise\" or \"hold\""
+                )));
+            }
+        };
+        let guard = Guard {
+            dtheta_max: optional_pair(dtheta_max, "dtheta_max")?,
+            u_max: optional_pair(u_max, "u_max")?,
+            dt_ratio_max,
+            certified_dtheta_max: certified_dtheta2_max.map(|w| Vector2::new(f64::INFINITY, w)),
+            saturation: optional_pair(saturation, "saturation")?,
+            policy,
+        };
         let inner = TwoLinkObserver::paper(arm.get().inner, c, dt, m)
             .and_then(|o| o.with_initial_estimate(d0))
+            .and_then(|o| o.with_guard(guard))
             .map_err(to_py)?;
         Ok(Self { inner, c })
+    }
+
+    /// What the observer has seen so far.
+    #[getter]
+    fn health(&self) -> PyHealth {
+        PyHealth {
+            inner: self.inner.health(),
+        }
+    }
+
+    /// Starts a new health record.
+    fn reset_health(&mut self) {
+        self.inner.reset_health();
+    }
+
+    /// How the guard treats a rejected sample: "raise" or "hold".
+    #[getter]
+    fn on_fault(&self) -> &'static str {
+        match self.inner.guard().policy {
+            FaultPolicy::Reject => "raise",
+            FaultPolicy::Hold => "hold",
+        }
+    }
+
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+
+    /// Pickles as (constructor, its arguments, the state).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let o = &this.inner;
+        let g = o.guard();
+        let pair = |v: Option<Vector2<f64>>| v.map(|v| (v[0], v[1]));
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("dtheta_max", pair(g.dtheta_max))?;
+        kwargs.set_item("u_max", pair(g.u_max))?;
+        kwargs.set_item("dt_ratio_max", g.dt_ratio_max)?;
+        kwargs.set_item(
+            "certified_dtheta2_max",
+            g.certified_dtheta_max.map(|v| v[1]),
+        )?;
+        kwargs.set_item("saturation", pair(g.saturation))?;
+        kwargs.set_item("on_fault", this.on_fault())?;
+        let d0 = o.initial_estimate();
+        let args = (
+            PyTwoLinkArm { inner: *o.arm() },
+            this.c,
+            o.sample_time(),
+            o.method().name(),
+            (d0[0], d0[1]),
+        );
+        let state = o.state();
+        let e = state.estimate();
+        let last = state
+            .last_sample()
+            .map(|(th, w)| ((th[0], th[1]), (w[0], w[1])));
+        let h = o.health();
+        let pickled: ObserverPickle = (
+            (e[0], e[1]),
+            last,
+            (
+                h.accepted,
+                h.rejected,
+                h.held,
+                h.uncertified,
+                h.saturated,
+                h.max_lambda_h,
+            ),
+        );
+        let rebuild = py.import("ndo._ndo")?.getattr("_rebuild_observer")?;
+        PyTuple::new(
+            py,
+            [
+                rebuild.into_any(),
+                (slf.get_type(), args, kwargs).into_pyobject(py)?.into_any(),
+                pickled.into_pyobject(py)?.into_any(),
+            ],
+        )
+    }
+
+    fn __setstate__(&mut self, state: ObserverPickle) -> PyResult<()> {
+        let (e, last, h) = state;
+        let last = last.map(|(th, w)| (Vector2::new(th.0, th.1), Vector2::new(w.0, w.1)));
+        let restored = self
+            .inner
+            .state_from_parts(Vector2::new(e.0, e.1), last)
+            .map_err(to_py)?;
+        self.inner.restore(restored);
+        self.inner.set_health(Health {
+            accepted: h.0,
+            rejected: h.1,
+            held: h.2,
+            uncertified: h.3,
+            saturated: h.4,
+            max_lambda_h: h.5,
+            last_fault: None,
+        });
+        Ok(())
     }
 
     /// One step, d̂_k = step(θ_k, θ̇_k, u_{k−1}); returns d̂_k as a tuple.
@@ -206,6 +353,77 @@ impl PyObserver {
             self.c,
             self.dt(),
             self.method()
+        )
+    }
+}
+
+/// Unpickling: calls the class with its arguments and keywords.
+#[pyfunction]
+pub fn _rebuild_observer<'py>(
+    cls: &Bound<'py, PyAny>,
+    args: &Bound<'py, PyTuple>,
+    kwargs: &Bound<'py, PyDict>,
+) -> PyResult<Bound<'py, PyAny>> {
+    cls.call(args, Some(kwargs))
+}
+
+/// The health record of an observer.
+#[pyclass(name = "Health", module = "ndo._ndo", frozen)]
+#[derive(Clone, Copy)]
+pub struct PyHealth {
+    inner: Health<f64>,
+}
+
+#[pymethods]
+impl PyHealth {
+    /// Samples accepted.
+    #[getter]
+    fn accepted(&self) -> u64 {
+        self.inner.accepted
+    }
+    /// Samples rejected (raised or held).
+    #[getter]
+    fn rejected(&self) -> u64 {
+        self.inner.rejected
+    }
+    /// Rejected samples that were held (on_fault="hold").
+    #[getter]
+    fn held(&self) -> u64 {
+        self.inner.held
+    }
+    /// Accepted samples beyond the certified |θ̇2|.
+    #[getter]
+    fn uncertified(&self) -> u64 {
+        self.inner.uncertified
+    }
+    /// Accepted samples whose estimate was clamped.
+    #[getter]
+    fn saturated(&self) -> u64 {
+        self.inner.saturated
+    }
+    /// The largest λ(L(θ))·h over the accepted updates.
+    #[getter]
+    fn max_lambda_h(&self) -> f64 {
+        self.inner.max_lambda_h
+    }
+    /// The last rejection's message, or None.
+    #[getter]
+    fn last_fault(&self) -> Option<String> {
+        self.inner.last_fault.map(|e| e.to_string())
+    }
+
+    fn __repr__(&self) -> String {
+        let h = &self.inner;
+        format!(
+            "Health(accepted={}, rejected={}, held={}, uncertified={}, saturated={}, \
+             max_lambda_h={:?}, last_fault={:?})",
+            h.accepted,
+            h.rejected,
+            h.held,
+            h.uncertified,
+            h.saturated,
+            h.max_lambda_h,
+            h.last_fault.map(|e| e.to_string())
         )
     }
 }

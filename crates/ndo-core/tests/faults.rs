@@ -1,0 +1,309 @@
+//! Faults and bad input at run time: the guard's limits, the fault policies,
+//! saturation, the health record, checkpoints, and long runs.
+
+mod common;
+
+use common::v;
+use ndo_core::nalgebra::{Matrix2, Vector2};
+use ndo_core::{
+    Arm, ClosedLoop, Error, FaultPolicy, Guard, LoadStep, Method, RevisedFriction, SimConfig,
+    TwoLinkArm, TwoLinkObserver,
+};
+
+fn observer(guard: Guard<f64, 2>) -> TwoLinkObserver<f64> {
+    TwoLinkObserver::paper(TwoLinkArm::default(), 50.0, 1e-3, Method::Foh)
+        .unwrap()
+        .with_guard(guard)
+        .unwrap()
+}
+
+fn warm(obs: &mut TwoLinkObserver<f64>) {
+    for k in 0..50 {
+        let t = k as f64 * 1e-3;
+        obs.step(v(t.sin(), 0.2), v(t.cos(), 0.1), v(0.1, 0.05))
+            .unwrap();
+    }
+}
+
+#[test]
+fn absurd_inputs_are_rejected_by_name_and_change_nothing() {
+    let mut obs = observer(Guard {
+        dtheta_max: Some(v(20.0, 30.0)),
+        u_max: Some(v(5.0, f64::INFINITY)),
+        dt_ratio_max: Some(3.0),
+        ..Guard::default()
+    });
+    warm(&mut obs);
+    let before = obs.state();
+    let cases = [
+        (
+            v(0.1, 0.2),
+            v(0.0, 31.0),
+            v(0.0, 0.0),
+            1e-3,
+            "dtheta[1] = 31",
+        ),
+        (
+            v(0.1, 0.2),
+            v(-25.0, 0.0),
+            v(0.0, 0.0),
+            1e-3,
+            "dtheta[0] = -25",
+        ),
+        (v(0.1, 0.2), v(0.0, 0.0), v(6.0, 0.0), 1e-3, "u[0] = 6"),
+        (
+            v(0.1, 0.2),
+            v(0.0, 0.0),
+            v(0.0, 0.0),
+            5e-3,
+            "h = 5e-3 s is more than 3",
+        ),
+        (
+            v(0.1, 0.2),
+            v(0.0, 0.0),
+            v(0.0, 0.0),
+            2e-4,
+            "h = 2e-4 s is more than 3",
+        ),
+        (
+            v(f64::NAN, 0.2),
+            v(0.0, 0.0),
+            v(0.0, 0.0),
+            1e-3,
+            "theta[0] = NaN",
+        ),
+    ];
+    for (i, (th, w, u, h, text)) in cases.iter().enumerate() {
+        let err = obs.step_dt(*th, *w, *u, *h).unwrap_err();
+        assert!(err.to_string().contains(text), "{err}");
+        assert_eq!(obs.state(), before, "case {i} changed the state");
+        assert_eq!(obs.health().rejected, i as u64 + 1);
+        // (compared as text: a NaN value is not equal to itself)
+        assert_eq!(
+            format!("{:?}", obs.health().last_fault),
+            format!("{:?}", Some(err))
+        );
+    }
+    // A huge input on a joint without a limit is still accepted.
+    assert!(obs.step(v(0.1, 0.2), v(0.0, 0.0), v(0.0, 1e3)).is_ok());
+    assert_eq!(obs.health().accepted, 51);
+}
+
+#[test]
+fn hold_policy_skips_a_glitch_and_keeps_the_estimate() {
+    // The arm at rest under a held input: d = −u. A NaN from a glitching
+    // encoder in the middle must not poison the estimate.
+    let mut obs = observer(Guard {
+        policy: FaultPolicy::Hold,
+        ..Guard::default()
+    });
+    let u = v(0.05, -0.02);
+    let th = v(0.3, 0.4);
+    for _ in 0..300 {
+        obs.step(th, v(0.0, 0.0), u).unwrap();
+    }
+    let settled = obs.estimate();
+    assert!((settled + u).amax() < 1e-12);
+    let held = obs.step(v(f64::NAN, 0.4), v(0.0, 0.0), u).unwrap();
+    assert_eq!(held, settled);
+    assert_eq!((obs.health().rejected, obs.health().held), (1, 1));
+    // The next good sample restarts the hold and returns the same estimate.
+    assert_eq!(obs.step(th, v(0.0, 0.0), u).unwrap(), settled);
+    for _ in 0..10 {
+        let d = obs.step(th, v(0.0, 0.0), u).unwrap();
+        assert!((d + u).amax() < 1e-12, "{d}");
+    }
+    assert!(obs.estimate().iter().all(|x| x.is_finite()));
+}
+
+#[test]
+fn saturation_clamps_the_estimate_and_is_counted() {
+    let mut obs = observer(Guard {
+        saturation: Some(v(0.01, 1.0)),
+        ..Guard::default()
+    });
+    let u = v(0.05, -0.02); // the truth, d = −u, is beyond the bound on joint 0
+    for _ in 0..300 {
+        obs.step(v(0.0, 0.0), v(0.0, 0.0), u).unwrap();
+    }
+    let d = obs.estimate();
+    assert_eq!(d[0], -0.01);
+    // Joint 1 settles where the coupled update puts it with joint 0 held at
+    // the bound, inside its own bound.
+    assert!(d[1].abs() < 1.0 && d[1].is_finite());
+    assert!(obs.health().saturated > 250);
+    // Off by default: the same run reaches −u.
+    let mut free = observer(Guard::default());
+    for _ in 0..300 {
+        free.step(v(0.0, 0.0), v(0.0, 0.0), u).unwrap();
+    }
+    assert!((free.estimate()[0] + 0.05).abs() < 1e-12);
+}
+
+#[test]
+fn health_counts_uncertified_samples_and_the_largest_lambda_h() {
+    let arm = TwoLinkArm::<f64>::default();
+    let mut obs = observer(Guard {
+        certified_dtheta_max: Some(v(f64::INFINITY, 2.0)),
+        ..Guard::default()
+    });
+    let mut worst: f64 = 0.0;
+    let mut last = v(0.0, 0.0);
+    let y = Matrix2::new(50.0, 0.0, 50.0, 50.0);
+    for k in 0..2000 {
+        let t = k as f64 * 1e-3;
+        let th = v(0.0, 3.0 * t.sin());
+        let w = v(0.0, 3.0 * t.cos());
+        obs.step(th, w, v(0.0, 0.0)).unwrap();
+        if k > 0 {
+            // λ(L(θ_mid)) h from nalgebra's own eigenvalues
+            let l = y * arm.inertia(&((th + last) * 0.5)).try_inverse().unwrap() * 1e-3;
+            let rho = l
+                .complex_eigenvalues()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            worst = worst.max(rho);
+        }
+        last = th;
+    }
+    let h = obs.health();
+    let expected = (0..2000)
+        .filter(|&k| (3.0 * (k as f64 * 1e-3).cos()).abs() > 2.0)
+        .count();
+    assert_eq!(h.uncertified, expected as u64);
+    assert!(
+        (h.max_lambda_h - worst).abs() < 1e-12 * worst,
+        "{} vs {worst}",
+        h.max_lambda_h
+    );
+    assert!(h.max_lambda_h <= obs.max_error_gain_eigenvalue() * 1e-3 * (1.0 + 1e-12));
+}
+
+#[test]
+fn guard_parameters_are_validated() {
+    let base = TwoLinkObserver::paper(TwoLinkArm::default(), 50.0, 1e-3, Method::Foh).unwrap();
+    for guard in [
+        Guard {
+            dtheta_max: Some(v(1.0, -1.0)),
+            ..Guard::default()
+        },
+        Guard {
+            u_max: Some(v(f64::NAN, 1.0)),
+            ..Guard::default()
+        },
+        Guard {
+            dt_ratio_max: Some(1.0),
+            ..Guard::default()
+        },
+        Guard {
+            saturation: Some(v(0.0, 1.0)),
+            ..Guard::default()
+        },
+    ] {
+        let err = base.clone().with_guard(guard).unwrap_err();
+        assert!(matches!(err, Error::InvalidParameter { .. }), "{err:?}");
+    }
+}
+
+#[test]
+fn checkpoints_restore_bit_identically() {
+    let mut a = observer(Guard::default());
+    warm(&mut a);
+    let checkpoint = a.state();
+    let parts = (checkpoint.estimate(), checkpoint.last_sample());
+    let run = |obs: &mut TwoLinkObserver<f64>| -> Vec<Vector2<f64>> {
+        (0..500)
+            .map(|k| {
+                let t = 0.05 + k as f64 * 1e-3;
+                obs.step(
+                    v((3.0 * t).sin(), t),
+                    v(3.0 * (3.0 * t).cos(), 1.0),
+                    v(0.2, 0.1),
+                )
+                .unwrap()
+            })
+            .collect()
+    };
+    let first = run(&mut a);
+    a.restore(checkpoint);
+    assert_eq!(run(&mut a), first);
+    let mut b = observer(Guard::default());
+    let rebuilt = b.state_from_parts(parts.0, parts.1).unwrap();
+    assert_eq!(rebuilt, checkpoint);
+    b.restore(rebuilt);
+    assert_eq!(run(&mut b), first);
+}
+
+/// The closed loop with friction and a periodic load (a contact every 6 s)
+/// for `seconds`; returns the RMS estimate error over the first and the last
+/// 12 s period (references repeat every 12 s) and the largest |θ| and |d̂|.
+fn long_run(seconds: f64) -> ([f64; 2], [f64; 2], f64) {
+    let arm = TwoLinkArm::<f64>::default();
+    let observer = TwoLinkObserver::paper(arm, 50.0, 1e-3, Method::Foh).unwrap();
+    let mut config = SimConfig::paper();
+    config.duration = seconds;
+    config.compensation = true;
+    config.load = Some(LoadStep {
+        start: 2.0,
+        end: f64::INFINITY,
+        torque: v(0.05, -0.02),
+    });
+    let mut sim = ClosedLoop::new(arm, RevisedFriction::paper(), observer, config).unwrap();
+    let n = sim.sample_count();
+    let (mut early, mut late) = ([0.0; 2], [0.0; 2]);
+    let (mut n_early, mut n_late) = (0usize, 0usize);
+    let mut worst: f64 = 0.0;
+    let late_from = n - 12_000;
+    sim.run(|r| {
+        assert!(
+            r.d_hat.iter().chain(r.theta.iter()).all(|x| x.is_finite()),
+            "NaN at {}",
+            r.t
+        );
+        worst = worst.max(r.theta.amax()).max(r.d_hat.amax());
+        let e = r.d - r.d_hat;
+        if (12_000..24_000).contains(&r.k) {
+            n_early += 1;
+            for i in 0..2 {
+                early[i] += e[i] * e[i];
+            }
+        } else if r.k >= late_from {
+            n_late += 1;
+            for i in 0..2 {
+                late[i] += e[i] * e[i];
+            }
+        }
+    })
+    .unwrap();
+    let rms = |s: [f64; 2], n: usize| [(s[0] / n as f64).sqrt(), (s[1] / n as f64).sqrt()];
+    (rms(early, n_early), rms(late, n_late), worst)
+}
+
+fn assert_no_drift(seconds: f64) {
+    let (early, late, worst) = long_run(seconds);
+    println!("{seconds} s: RMS error early {early:?}, late {late:?}, max |θ|, |d̂| {worst}");
+    for i in 0..2 {
+        // The same bound as after the first period: the loop is periodic, so
+        // anything beyond rounding would be drift.
+        assert!(
+            late[i] <= early[i] * 1.01,
+            "link {}: {} then {}",
+            i + 1,
+            early[i],
+            late[i]
+        );
+    }
+    assert!(worst < 1.0);
+}
+
+#[test]
+fn a_million_steps_do_not_drift() {
+    assert_no_drift(1000.0); // 1e6 samples, 1e7 RK4 plant steps
+}
+
+#[test]
+#[ignore = "slow: 1e7 samples (about 3 h at 1 kHz); run with --ignored"]
+fn ten_million_steps_do_not_drift() {
+    assert_no_drift(10_000.0);
+}
