@@ -146,7 +146,8 @@ proptest! {
             .unwrap()
             .with_guard(guard)
             .unwrap();
-        obs.step(Vector2::new(0.1, 0.2), Vector2::new(0.3, -0.4), Vector2::zeros()).unwrap();
+        // A first sample inside every limit, whatever the limit drawn.
+        obs.step(Vector2::new(0.1, 0.2), Vector2::zeros(), Vector2::zeros()).unwrap();
         let f = |i: usize| f64::from_bits(bits[i]);
         let before = obs.state();
         let result = obs.step_dt(
