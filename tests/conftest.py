@@ -17,6 +17,9 @@ settings.register_profile(
     "ci",
     max_examples=60,
     deadline=None,
+    # The same examples every run, so a CI result is reproducible; the
+    # thorough profile searches afresh.
+    derandomize=True,
     suppress_health_check=[HealthCheck.too_slow],
     print_blob=True,
 )
