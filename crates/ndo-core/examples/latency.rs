@@ -10,8 +10,10 @@ use std::hint::black_box;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-use ndo_core::nalgebra::Vector2;
 use ndo_core::{Method, TwoLinkArm, TwoLinkObserver};
+
+#[path = "support/motion.rs"]
+mod motion;
 
 struct Counting;
 static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
@@ -50,16 +52,7 @@ fn main() {
     };
     let mut obs =
         TwoLinkObserver::paper(TwoLinkArm::default(), gain, 1e-3, method).expect("observer");
-    let data: Vec<_> = (0..1000)
-        .map(|k| {
-            let t = k as f64 * 1e-3;
-            (
-                Vector2::new((2.0 * t).sin(), 0.5 + (3.0 * t).cos()),
-                Vector2::new(2.0 * (2.0 * t).cos(), -3.0 * (3.0 * t).sin()),
-                Vector2::new(0.3 * (5.0 * t).sin(), 0.1),
-            )
-        })
-        .collect();
+    let data = motion::samples();
     let mut times = vec![0u64; steps];
     let mut overhead = vec![0u64; steps.min(100_000)];
     // Warm up caches and the branch predictor.

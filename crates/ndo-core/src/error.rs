@@ -168,18 +168,29 @@ impl fmt::Display for Error {
 
 impl core::error::Error for Error {}
 
-/// Checks that a parameter is finite and strictly positive.
-pub(crate) fn require_positive<T: crate::Scalar>(name: &'static str, value: T) -> Result<T, Error> {
-    if value.is_finite() && value > T::zero() {
+/// `value` if `ok`, else an [`Error::InvalidParameter`] naming it.
+fn require<T: crate::Scalar>(
+    name: &'static str,
+    value: T,
+    ok: bool,
+    requirement: &'static str,
+) -> Result<T, Error> {
+    if ok {
         Ok(value)
     } else {
         Err(Error::InvalidParameter {
             name,
             index: None,
             value: value.to_f64(),
-            requirement: "must be finite and > 0",
+            requirement,
         })
     }
+}
+
+/// Checks that a parameter is finite and strictly positive.
+pub(crate) fn require_positive<T: crate::Scalar>(name: &'static str, value: T) -> Result<T, Error> {
+    let ok = value.is_finite() && value > T::zero();
+    require(name, value, ok, "must be finite and > 0")
 }
 
 /// Checks that a parameter is finite and not negative.
@@ -187,30 +198,13 @@ pub(crate) fn require_non_negative<T: crate::Scalar>(
     name: &'static str,
     value: T,
 ) -> Result<T, Error> {
-    if value.is_finite() && value >= T::zero() {
-        Ok(value)
-    } else {
-        Err(Error::InvalidParameter {
-            name,
-            index: None,
-            value: value.to_f64(),
-            requirement: "must be finite and >= 0",
-        })
-    }
+    let ok = value.is_finite() && value >= T::zero();
+    require(name, value, ok, "must be finite and >= 0")
 }
 
 /// Checks that a parameter is finite.
 pub(crate) fn require_finite<T: crate::Scalar>(name: &'static str, value: T) -> Result<T, Error> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(Error::InvalidParameter {
-            name,
-            index: None,
-            value: value.to_f64(),
-            requirement: "must be finite",
-        })
-    }
+    require(name, value, value.is_finite(), "must be finite")
 }
 
 /// Checks every entry of a step input for finiteness.

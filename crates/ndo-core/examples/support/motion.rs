@@ -1,0 +1,19 @@
+//! The recorded motion the profiling examples feed the observer: 1000
+//! samples of a smooth two-joint trajectory at 1 kHz, so each step sees a
+//! new sample as in a real loop.
+
+use ndo_core::nalgebra::Vector2;
+
+/// (θ, θ̇, u) per sample.
+pub fn samples() -> Vec<(Vector2<f64>, Vector2<f64>, Vector2<f64>)> {
+    (0..1000)
+        .map(|k| {
+            let t = k as f64 * 1e-3;
+            (
+                Vector2::new((2.0 * t).sin(), 0.5 + (3.0 * t).cos()),
+                Vector2::new(2.0 * (2.0 * t).cos(), -3.0 * (3.0 * t).sin()),
+                Vector2::new(0.3 * (5.0 * t).sin(), 0.1),
+            )
+        })
+        .collect()
+}
