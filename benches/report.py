@@ -68,6 +68,8 @@ def main() -> None:
         for m in ("foh", "zoh", "rk4", "euler")
     }
     cert = criterion("certificate")
+    plant_moving = criterion("plant_step_moving")
+    plant_rest = criterion("plant_step_near_rest")
     sample = criterion("closed_loop_one_sample_10_plant_steps")
     loop10 = criterion("closed_loop_10s/1e5_plant_steps_1e4_samples")
     st = py["step"]
@@ -135,6 +137,14 @@ def main() -> None:
             f"{ns(b['median'])} [{ns(b['lo'])}, {ns(b['hi'])}] |"
         )
     w(f"| certificate | {ns(cert['median'])} [{ns(cert['lo'])}, {ns(cert['hi'])}] | |")
+    w(
+        f"| one RK4 plant step with the revised friction, moving | "
+        f"{ns(plant_moving['median'])} [{ns(plant_moving['lo'])}, {ns(plant_moving['hi'])}] | |"
+    )
+    w(
+        f"| one RK4 plant step, near rest (stiction active) | "
+        f"{ns(plant_rest['median'])} [{ns(plant_rest['lo'])}, {ns(plant_rest['hi'])}] | |"
+    )
     w(
         f"| one sample of the closed loop: 10 RK4 plant steps with friction, control, NDO | "
         f"{ns(sample['median'])} (so {ns(sample['median'] / 10)} per plant step) | |"
@@ -217,8 +227,8 @@ def main() -> None:
         )
         w(
             f"\n`mujoco.mj_step` alone: {ns(mj_step)} per 1e-4 s step against "
-            f"{ns(sample['median'] / 10)} for ndo's RK4 plant step with friction "
-            f"({mj_step / (sample['median'] / 10):.0f}×; MuJoCo's step is a general engine's, "
+            f"{ns(plant_moving['median'])} for ndo's RK4 plant step with friction "
+            f"({mj_step / plant_moving['median']:.0f}×; MuJoCo's step is a general engine's, "
             "ndo's a two-link closed form)."
         )
     w(

@@ -126,3 +126,98 @@ def test_simulate_with_arbitrary_parameters(duration, plant_dt, noise):
         pass
     else:
         assert np.all(np.isfinite(sim.d_hat))
+
+
+@given(
+    links=st.tuples(*[floats] * 10),
+    th=pairs,
+    w=pairs,
+)
+def test_arm_from_links_and_methods_with_arbitrary_input(links, th, w):
+    names = ("m1", "m2", "l1", "lc1", "lc2", "i1", "i2", "a1", "a2", "g")
+    try:
+        arm = ndo.TwoLinkArm.from_links(**dict(zip(names, links, strict=True)))
+    except ndo.ParameterError:
+        arm = ndo.TwoLinkArm.default()
+    for call in (lambda: arm.inertia_bar(th), lambda: arm.coriolis(th, w), lambda: arm.bias(th, w)):
+        try:
+            out = call()
+        except DOCUMENTED:
+            continue
+        assert np.all(np.isfinite(out)) or not (_finite_pair(th) and _finite_pair(w))
+
+
+@given(z=pairs, k=pairs, ell=floats, w=pairs, held=pairs)
+def test_friction_constructors_and_calls_with_arbitrary_input(z, k, ell, w, held):
+    for make in (lambda: ndo.CoulombViscous(z, k), lambda: ndo.RevisedFriction(z, k, ell)):
+        try:
+            f = make()
+        except DOCUMENTED:
+            continue
+        try:
+            d = f(w) if isinstance(f, ndo.CoulombViscous) else f(w, held)
+        except DOCUMENTED:
+            continue
+        assert np.all(np.isfinite(d))
+
+
+@given(a=floats, p=floats, o=floats, ph=floats, torque=pairs, start=floats, end=floats)
+def test_reference_and_load_constructors_with_arbitrary_input(a, p, o, ph, torque, start, end):
+    for make in (
+        lambda: ndo.Square(a, p, o),
+        lambda: ndo.Sine(a, p, o, ph),
+        lambda: ndo.LoadStep(torque, start=start, end=end),
+    ):
+        try:
+            make()
+        except DOCUMENTED:
+            pass
+
+
+@given(
+    theta=pairs,
+    dt=floats,
+    d0=pairs,
+    limits=st.tuples(pairs, pairs, floats, floats, pairs),
+    policy=st.sampled_from(["raise", "hold", "other"]),
+    e0=floats,
+    t=floats,
+)
+def test_observer_options_and_remaining_methods_with_arbitrary_input(
+    theta, dt, d0, limits, policy, e0, t
+):
+    arm = ndo.TwoLinkArm.default()
+    dtheta_max, u_max, ratio, w2, sat = limits
+    try:
+        obs = ndo.Observer(
+            arm,
+            50.0,
+            1e-3,
+            dtheta_max=dtheta_max,
+            u_max=u_max,
+            dt_ratio_max=ratio,
+            certified_dtheta2_max=w2,
+            saturation=sat,
+            on_fault=policy,
+        )
+    except DOCUMENTED:
+        obs = ndo.Observer(arm, 50.0, 1e-3, on_fault="hold")
+    obs.step((0.0, 0.0), (0.0, 0.0), (0.0, 0.0))
+    before = obs.estimate.copy()
+    try:
+        d = obs.step_dt(theta, (0.1, 0.1), (0.0, 0.0), dt)
+    except DOCUMENTED as err:
+        assert isinstance(err, ndo.InputError), repr(err)
+        assert np.array_equal(obs.estimate, before)
+    else:
+        assert all(math.isfinite(v) for v in d)
+    current = obs.estimate.copy()
+    try:
+        obs.reset(d0)
+    except DOCUMENTED:
+        assert np.array_equal(obs.estimate, current)  # a refused reset changes nothing
+    cert = obs.certificate(1.0)
+    bound = cert.error_bound(e0, t)
+    assert isinstance(bound, float)
+    h = obs.health
+    assert h.accepted + h.rejected >= 1

@@ -9,7 +9,7 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use ndo_core::nalgebra::Vector2;
 use ndo_core::{
-    Certificate, ClosedLoop, Method, RevisedFriction, Scalar, SimConfig, TwoLinkArm,
+    ArmState, Certificate, ClosedLoop, Method, RevisedFriction, Scalar, SimConfig, TwoLinkArm,
     TwoLinkObserver,
 };
 
@@ -76,6 +76,19 @@ fn closed_loop(
 }
 
 fn bench_closed_loop(c: &mut Criterion) {
+    // One RK4 plant step with the revised friction, at rest near stiction
+    // and in motion (the friction's exp term differs).
+    let plant = closed_loop(1.0);
+    for (name, w) in [("plant_step_moving", 1.5), ("plant_step_near_rest", 1e-4)] {
+        let x = ArmState {
+            theta: Vector2::new(0.2, -0.3),
+            dtheta: Vector2::new(w, -w),
+        };
+        let u = Vector2::new(0.3, -0.1);
+        c.bench_function(name, |b| {
+            b.iter(|| plant.plant_step(black_box(0.0), black_box(x), black_box(&u), 1e-4))
+        });
+    }
     // One sample of the loop: 10 RK4 plant steps with friction, one
     // controller and one observer step. Per plant step = this / 10.
     let mut one = closed_loop(1e-3 * 2.0);

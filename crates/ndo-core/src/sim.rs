@@ -312,6 +312,14 @@ where
         (self.friction.torque(&x.dtheta, &held) + load, bias)
     }
 
+    /// One RK4 step of the plant (arm, friction and load) from `x` at time `t`
+    /// over `h`, with the input `u` held: what [`Self::run`] does between
+    /// samples, for callers that drive the plant themselves.
+    #[inline]
+    pub fn plant_step(&self, t: T, x: ArmState<T, N>, u: &SVector<T, N>, h: T) -> ArmState<T, N> {
+        rk4_step(|ts, xs| self.derivative(ts, &xs, u), t, x, h)
+    }
+
     /// ẋ = (θ̇, J⁻¹ (u + d − G)) for the plant.
     #[inline]
     fn derivative(&self, t: T, x: &ArmState<T, N>, u: &SVector<T, N>) -> ArmState<T, N> {
@@ -382,8 +390,7 @@ where
             });
             if k + 1 < self.samples {
                 for j in 0..self.substeps {
-                    let tj = t + hp * T::of(j as f64);
-                    x = rk4_step(|ts, xs| self.derivative(ts, &xs, &u), tj, x, hp);
+                    x = self.plant_step(t + hp * T::of(j as f64), x, &u, hp);
                 }
             }
             u_prev = u;
