@@ -273,7 +273,7 @@ class Observer:
         """The current estimate d̂, shape (2,)."""
     def reset(self, d0: _Pair | None = None) -> None:
         """Forget the past; the next step starts from d0 (default: the
-        initial estimate given at construction)."""
+        initial estimate given at construction). The health record is kept."""
     def run(
         self,
         theta: npt.ArrayLike,

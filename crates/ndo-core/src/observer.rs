@@ -510,6 +510,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, A, N> {
     }
 
     /// Forgets the past: the next step starts over from the initial estimate.
+    /// The health record is kept (see [`Self::reset_health`]).
     pub fn reset(&mut self) {
         self.state = ObserverState {
             estimate: self.initial,
