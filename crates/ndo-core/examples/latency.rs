@@ -45,11 +45,7 @@ fn main() {
         .unwrap_or_else(|| "foh".into())
         .parse()
         .expect("method");
-    let gain = if method.is_unconditionally_stable() {
-        50.0
-    } else {
-        0.5
-    };
+    let gain = motion::gain_for(method);
     let mut obs =
         TwoLinkObserver::paper(TwoLinkArm::default(), gain, 1e-3, method).expect("observer");
     let data = motion::samples();

@@ -17,11 +17,7 @@ fn main() {
     let steps: usize = std::env::args()
         .nth(2)
         .map_or(10_000_000, |s| s.parse().expect("steps"));
-    let gain = if method.is_unconditionally_stable() {
-        50.0
-    } else {
-        0.5
-    };
+    let gain = motion::gain_for(method);
     let mut obs =
         TwoLinkObserver::paper(TwoLinkArm::default(), gain, 1e-3, method).expect("observer");
     let data = motion::samples();

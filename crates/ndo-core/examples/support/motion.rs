@@ -17,3 +17,14 @@ pub fn samples() -> Vec<(Vector2<f64>, Vector2<f64>, Vector2<f64>)> {
         })
         .collect()
 }
+
+/// The gain the profiling runs use: the paper's c = 50 for the methods that
+/// are stable at any h, and c = 0.5 for the explicit ones, which diverge at
+/// 1 kHz with c = 50.
+pub fn gain_for(method: ndo_core::Method) -> f64 {
+    if method.is_unconditionally_stable() {
+        50.0
+    } else {
+        0.5
+    }
+}
