@@ -13,6 +13,10 @@ use ndo_core::{
     TwoLinkObserver,
 };
 
+#[path = "../examples/support/motion.rs"]
+#[allow(dead_code)]
+mod motion;
+
 /// A recorded motion (1000 samples of a sine trajectory) to feed the steps,
 /// so that every step sees a new sample as in a real loop.
 fn samples<T: Scalar>() -> Vec<(Vector2<T>, Vector2<T>, Vector2<T>)> {
@@ -31,12 +35,7 @@ fn bench_step<T: Scalar>(c: &mut Criterion, precision: &str) {
     let data = samples::<T>();
     let mut group = c.benchmark_group(format!("observer_step_{precision}"));
     for method in Method::ALL {
-        // The explicit methods need a small gain to be stable at 1 kHz.
-        let gain = if method.is_unconditionally_stable() {
-            50.0
-        } else {
-            0.5
-        };
+        let gain = motion::gain_for(method);
         let mut obs =
             TwoLinkObserver::<T>::paper(TwoLinkArm::default(), T::of(gain), T::of(1e-3), method)
                 .unwrap();
