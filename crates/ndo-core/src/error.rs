@@ -2,7 +2,7 @@
 
 use core::fmt;
 
-use crate::method::Method;
+use crate::observer::Method;
 
 /// Formats a number as a person writes it: `0`, `0.001`, `50`, `2.5e-9`,
 /// `1e300`, `inf`, `NaN`: plain decimal from 1e-4 up to 1e15 and the
@@ -129,11 +129,6 @@ pub enum Error {
     /// The arm's inertia matrix could not be inverted at the given
     /// configuration (only possible for arms that skip validation).
     SingularInertia,
-    /// A simulation's plant state left the finite numbers.
-    SimulationDiverged {
-        /// Time at which it happened, in s.
-        t: f64,
-    },
 }
 
 impl Error {
@@ -149,9 +144,7 @@ impl Error {
             Error::InvalidGain { .. } => Some("gain"),
             Error::SampleTimeOutOfRange { .. } | Error::InvalidSampleTime { .. } => Some("h"),
             Error::UnknownInput => Some("u0"),
-            Error::NotPositiveDefinite { .. }
-            | Error::SingularInertia
-            | Error::SimulationDiverged { .. } => None,
+            Error::NotPositiveDefinite { .. } | Error::SingularInertia => None,
         }
     }
 
@@ -177,7 +170,6 @@ impl Error {
             Error::UnstableMethod { h, .. }
             | Error::SampleTimeOutOfRange { h, .. }
             | Error::InvalidSampleTime { h } => Some(h),
-            Error::SimulationDiverged { t } => Some(t),
             _ => None,
         }
     }
@@ -300,16 +292,54 @@ impl fmt::Display for Error {
                  row",
             ),
             Error::SingularInertia => f.write_str("inertia matrix J(θ) is singular"),
-            Error::SimulationDiverged { t } => write!(
-                f,
-                "the simulated plant state became non-finite at t = {} s",
-                Num(t)
-            ),
         }
     }
 }
 
 impl core::error::Error for Error {}
+
+impl Error {
+    /// `value` if it is finite and > 0, else an [`Error::InvalidParameter`]
+    /// naming it: the check every constructor applies to such a parameter.
+    ///
+    /// # Errors
+    /// As described.
+    pub fn require_positive<T: crate::Scalar>(name: &'static str, value: T) -> Result<T, Error> {
+        require_positive(name, value)
+    }
+
+    /// `value` if it is finite and ≥ 0, else an [`Error::InvalidParameter`].
+    ///
+    /// # Errors
+    /// As described.
+    pub fn require_non_negative<T: crate::Scalar>(
+        name: &'static str,
+        value: T,
+    ) -> Result<T, Error> {
+        require_non_negative(name, value)
+    }
+
+    /// `value` if it is finite, else an [`Error::InvalidParameter`].
+    ///
+    /// # Errors
+    /// As described.
+    pub fn require_finite<T: crate::Scalar>(name: &'static str, value: T) -> Result<T, Error> {
+        require_finite(name, value)
+    }
+
+    /// Checks every joint of a per-joint parameter with `check`, naming the
+    /// joint on failure.
+    ///
+    /// # Errors
+    /// The first joint that fails, as [`Error::InvalidParameter`].
+    pub fn require_each<T: crate::Scalar, const N: usize>(
+        name: &'static str,
+        v: &nalgebra::SVector<T, N>,
+        check: fn(&'static str, T) -> Result<T, Error>,
+    ) -> Result<(), Error> {
+        require_each(name, v, check)
+    }
+}
 
 /// `value` if `ok`, else an [`Error::InvalidParameter`] naming it.
 fn require<T: crate::Scalar>(

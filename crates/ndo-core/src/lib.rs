@@ -4,16 +4,17 @@
 //! P. J. Gawthrop and J. O'Reilly, "A Nonlinear Disturbance Observer for
 //! Robotic Manipulators", IEEE Trans. Industrial Electronics 47(4), 2000,
 //! for deterministic kHz control loops: `no_std`, no allocation, `f32` or
-//! `f64`. Equation numbers in the documentation are the paper's.
+//! `f64`. Equation numbers in the documentation are the paper's; the theory
+//! is written up in the repository's docs/theory.md.
 //!
 //! It estimates the lumped disturbance d in
 //!
 //! ```text
-//! J(θ) θ̈ + G(θ, θ̇) = T + d                                  (1)
+//! M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + d          (1), the paper's J(θ) θ̈ + G(θ, θ̇) = T + d
 //! ```
 //!
-//! from θ, θ̇ and the input T alone. **d is what acts on the arm**: friction
-//! opposes motion, so it enters as a negative d when θ̇ > 0.
+//! from q, q̇ and the input τ alone. **d is what acts on the arm**: friction
+//! opposes motion, so it enters as a negative d when q̇ > 0.
 //!
 //! ```
 //! use nalgebra::Vector2;
@@ -30,55 +31,48 @@
 //! # Ok::<(), ndo_core::Error>(())
 //! ```
 //!
-//! The pieces: [`Arm`] and [`TwoLinkArm`] (eqs. 1, 15, 20, 21); friction
-//! models for the simulated plant ([`friction`], eqs. 30, 33, 34); the
-//! [`Observer`] itself (eqs. 9–19) with four discretizations ([`Method`]);
-//! the [`Certificate`] of eqs. 17 and 23–29; [`rk4_step`]; computed-torque
-//! control ([`ComputedTorque`], Fig. 7); the [`ClosedLoop`] of Section IV;
-//! velocity [`filter`]s; and the [`BasicObserver`] (3) for reference.
+//! The pieces:
+//! - the model: the [`Arm`] trait (M, g, C q̇, Cᵀ q̇, inertia bounds) and the
+//!   paper's [`TwoLinkArm`] (eqs. 15, 20, 21);
+//! - the observers: the [`DisturbanceObserver`] interface, the [`Observer`]
+//!   that runs any [`Design`] under a [`Guard`] with a [`Health`] record, and
+//!   Chen's observer ([`Chen`], eqs. 9–19) with four discretizations
+//!   ([`Method`]); [`stability_limit`] answers the stability questions
+//!   without building an observer;
+//! - what only the paper's arm has: the [`Certificate`] of eqs. 17 and 23–29;
+//! - velocity filters ([`Filter`], [`LowPass`]), and the [`BasicObserver`] (3) for reference.
+//!
+//! The closed-loop simulator, plant friction, reference trajectories and
+//! metrics live in the `ndo-sim` crate.
 
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
-#![warn(missing_docs)]
-// Checks are written `!(x > 0)` on purpose: NaN must fail every one of them.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod arm;
-pub mod basic_observer;
-pub mod certificate;
-pub mod control;
-pub mod error;
-pub mod filter;
-pub mod friction;
-pub mod gain;
-pub mod guard;
-pub mod integrate;
-pub mod matrix_exp;
-pub mod method;
-pub mod metrics;
-pub mod noise;
-pub mod observer;
-pub mod reference;
-pub mod scalar;
-pub mod sim;
-pub mod two_link;
+mod error;
+mod filter;
+mod model;
+mod numerics;
+mod observer;
+mod scalar;
+mod two_link;
 
-pub use arm::Arm;
-pub use basic_observer::BasicObserver;
-pub use certificate::{Certificate, design_gain, lyapunov, lyapunov_rate};
-pub use control::ComputedTorque;
 pub use error::{Error, Num};
-pub use filter::{Butterworth2, Filter, FilteredDifference, LowPass, LowPass1, LowPassSpec};
-pub use friction::{CoulombViscous, Friction, FrictionModel, Frictionless, RevisedFriction};
-pub use gain::Gain;
-pub use guard::{FaultPolicy, Guard, Health};
-pub use integrate::rk4_step;
-pub use method::Method;
-pub use noise::GaussianNoise;
-pub use observer::{LogRow, Observer, ObserverState, RowError, TwoLinkObserver};
-pub use reference::{Reference, ReferenceSample, Waveform};
+pub use filter::{
+    Butterworth2, Filter, FilteredDifference, Identity, LowPass, LowPass1, LowPassSpec,
+};
+pub use model::{Arm, InertiaBounds};
+pub use observer::{
+    BasicObserver, Chen, ChenObserver, ChenSample, ChenState, Design, DesignState,
+    DisturbanceObserver, FaultPolicy, Gain, Guard, Health, LogRow, Method, Observer, ObserverState,
+    RowError, Sample, StabilityLimit, UnknownMethod, Update, stability_limit,
+};
 pub use scalar::Scalar;
-pub use sim::{ArmState, ClosedLoop, LoadStep, SimConfig, SimRecord};
-pub use two_link::{LinkParameters, TwoLinkArm};
+pub use two_link::{
+    Certificate, LinkParameters, TwoLinkArm, design_gain, lyapunov, lyapunov_rate,
+    lyapunov_rate_matrix,
+};
+
+/// The paper's observer on the two-link arm.
+pub type TwoLinkObserver<T> = ChenObserver<T, TwoLinkArm<T>, 2>;
 
 pub use nalgebra;

@@ -3,9 +3,7 @@
 //! thread, so the test harness's own threads do not disturb the count.
 
 use ndo_core::nalgebra::Vector2;
-use ndo_core::{
-    ClosedLoop, LowPassSpec, Method, RevisedFriction, SimConfig, TwoLinkArm, TwoLinkObserver,
-};
+use ndo_core::{Method, TwoLinkArm, TwoLinkObserver};
 
 #[global_allocator]
 static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
@@ -16,7 +14,7 @@ fn allocations_in(f: impl FnOnce()) -> u64 {
 }
 
 #[test]
-fn steps_and_closed_loops_do_not_allocate() {
+fn steps_do_not_allocate() {
     let arm = TwoLinkArm::<f64>::default();
     let c = 0.5; // small enough for rk4 and euler at 1 kHz
     for method in Method::ALL {
@@ -55,22 +53,4 @@ fn steps_and_closed_loops_do_not_allocate() {
         }
     });
     assert_eq!(n, 0, "f32: {n} allocations");
-
-    // A 1e4-sample closed loop with noise, a velocity filter and
-    // compensation (c = 1, as in the paper's experiment), results handed to
-    // a callback.
-    let observer = TwoLinkObserver::paper(arm, 1.0, 1e-3, Method::Foh).unwrap();
-    let mut config = SimConfig::paper();
-    config.duration = 10.0;
-    config.compensation = true;
-    config.velocity_noise = Vector2::new(0.01, 0.01);
-    config.velocity_filter = LowPassSpec::Butterworth(100.0);
-    let mut sim = ClosedLoop::new(arm, RevisedFriction::paper(), observer, config).unwrap();
-    assert_eq!(sim.sample_count(), 10_000);
-    let mut samples = 0usize;
-    let n = allocations_in(|| {
-        sim.run(|_| samples += 1).unwrap();
-    });
-    assert_eq!(samples, 10_000);
-    assert_eq!(n, 0, "closed loop: {n} allocations");
 }

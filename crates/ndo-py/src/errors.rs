@@ -101,6 +101,15 @@ impl From<RowError> for BindingError {
     }
 }
 
+impl From<ndo_sim::SimError> for BindingError {
+    fn from(e: ndo_sim::SimError) -> Self {
+        match e {
+            ndo_sim::SimError::Invalid(error) => BindingError::Core { error, row: None },
+            diverged => BindingError::Py(SimulationError::new_err(diverged.to_string())),
+        }
+    }
+}
+
 impl From<PyErr> for BindingError {
     fn from(e: PyErr) -> Self {
         BindingError::Py(e)
@@ -128,7 +137,6 @@ fn class_of<'py>(py: Python<'py>, error: &Error) -> Bound<'py, PyType> {
         | Error::OutOfRange { .. }
         | Error::SampleTimeOutOfRange { .. }
         | Error::UnknownInput => py.get_type::<InputError>(),
-        Error::SimulationDiverged { .. } => py.get_type::<SimulationError>(),
         _ => py.get_type::<ParameterError>(),
     }
 }

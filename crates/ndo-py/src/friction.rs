@@ -1,7 +1,7 @@
 //! `ndo.CoulombViscous` and `ndo.RevisedFriction`.
 
 use ndo_core::nalgebra::Vector2;
-use ndo_core::{CoulombViscous, Friction, FrictionModel, RevisedFriction};
+use ndo_sim::{CoulombViscous, Friction, FrictionModel, RevisedFriction};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyType;

@@ -1,8 +1,8 @@
 //! `ndo.estimate_error`, `ndo.steady_state_error`: ndo-core's metrics on
 //! numpy columns.
 
-use ndo_core::metrics;
 use ndo_core::nalgebra::Vector2;
+use ndo_sim as metrics;
 use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 

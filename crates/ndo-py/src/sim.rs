@@ -1,9 +1,9 @@
 //! `ndo.simulate`, its reference waveforms, load and result.
 
 use ndo_core::nalgebra::Vector2;
-use ndo_core::{
-    ArmState, ClosedLoop, ComputedTorque, LoadStep, LowPassSpec, Reference, SimConfig, SimRecord,
-    TwoLinkObserver, Waveform,
+use ndo_core::{LowPassSpec, TwoLinkObserver};
+use ndo_sim::{
+    ArmState, ClosedLoop, ComputedTorque, LoadStep, Reference, SimConfig, SimRecord, Waveform,
 };
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;

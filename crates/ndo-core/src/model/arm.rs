@@ -1,0 +1,91 @@
+//! The arm model every observer is written against.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::Scalar;
+
+/// Bounds on the eigenvalues of the inertia matrix M(q) over an arm's whole
+/// configuration range: `lower` ≤ λmin(M(q)) and λmax(M(q)) ≤ `upper` for
+/// every q. Stability limits and certificates follow from them without
+/// sweeping the configurations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InertiaBounds<T> {
+    /// A lower bound on the smallest eigenvalue, > 0.
+    pub lower: T,
+    /// An upper bound on the largest eigenvalue.
+    pub upper: T,
+}
+
+/// Rigid-arm dynamics with N joints (docs/theory.md §1):
+///
+/// ```text
+/// M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + d                        (1), with J = M, G = C q̇ + g
+/// ```
+///
+/// C is built from the Christoffel symbols, so that Ṁ = C + Cᵀ (Ṁ − 2C is
+/// skew-symmetric). The observers, the controllers and the simulator only
+/// ever see an arm through this trait: the two-link arm of the paper, a
+/// serial chain from a URDF, or a user's own model. Implementations must keep
+/// M(q) symmetric positive definite for every q; constructors are the place
+/// to check that.
+pub trait Arm<T: Scalar, const N: usize> {
+    /// The inertia matrix M(q) (the paper's J(θ), eq. 15 for two links).
+    fn inertia(&self, q: &SVector<T, N>) -> SMatrix<T, N, N>;
+
+    /// The gravity torques g(q).
+    fn gravity(&self, q: &SVector<T, N>) -> SVector<T, N>;
+
+    /// The Coriolis and centripetal torques C(q, q̇) q̇.
+    fn coriolis_torque(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> SVector<T, N>;
+
+    /// Cᵀ(q, q̇) q̇ = Ṁ(q, q̇) q̇ − C(q, q̇) q̇: the velocity term of the rate of
+    /// the generalized momentum, Ṗ = τ + d + Cᵀ q̇ − g, which the momentum
+    /// observer needs.
+    fn coriolis_transpose_torque(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> SVector<T, N>;
+
+    /// Everything in the model that is not inertial: C(q, q̇) q̇ + g(q), the
+    /// paper's G(θ, θ̇) (eq. 1). Arms override it to share work between the
+    /// two terms.
+    #[inline]
+    fn bias(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> SVector<T, N> {
+        self.coriolis_torque(q, dq) + self.gravity(q)
+    }
+
+    /// M(q) and M(q)⁻¹ together. The default factors M by Cholesky; arms with
+    /// a closed form override it to share the trigonometry. `None` if M(q)
+    /// cannot be inverted (only possible for an arm that skips validation).
+    fn inertia_and_inverse(
+        &self,
+        q: &SVector<T, N>,
+    ) -> Option<(SMatrix<T, N, N>, SMatrix<T, N, N>)> {
+        let m = self.inertia(q);
+        let inv = m.cholesky()?.inverse();
+        Some((m, inv))
+    }
+
+    /// Forward dynamics q̈ = M(q)⁻¹ (τ + d − C q̇ − g), from eq. (1).
+    fn forward_dynamics(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+        torque: &SVector<T, N>,
+        disturbance: &SVector<T, N>,
+    ) -> Option<SVector<T, N>> {
+        let (_, inv) = self.inertia_and_inverse(q)?;
+        Some(inv * (torque + disturbance - self.bias(q, dq)))
+    }
+
+    /// Bounds on the eigenvalues of M(q) over the arm's configuration range.
+    fn inertia_bounds(&self) -> InertiaBounds<T>;
+
+    /// Visits configurations that cover the whole range of M(q) exactly, for
+    /// arms whose inertia depends on so few coordinates that they can be
+    /// swept (the planar two-link arm: θ2 from 0 to π), and returns `true`;
+    /// then stability limits are computed from the exact spectra at these
+    /// configurations instead of from [`Arm::inertia_bounds`]. The default
+    /// visits nothing and returns `false`.
+    fn sweep_inertia_range(&self, visit: &mut dyn FnMut(&SVector<T, N>)) -> bool {
+        let _ = visit;
+        false
+    }
+}

@@ -1,0 +1,106 @@
+//! The observer gain matrix Y.
+
+use nalgebra::SMatrix;
+
+use crate::Scalar;
+use crate::error::{Error, require_positive};
+
+/// The observer gain Y, with p(θ̇) = Y θ̇ and L(θ) = Y J(θ)⁻¹ (eqs. 10, 16, 19).
+///
+/// Any invertible Y gives an observer; with W = Y⁻¹ and V = eᵀ Wᵀ J W e,
+/// V̇ = −eᵀ (W + Wᵀ − Wᵀ J̇ W) e (docs/theory.md §4). Construction requires
+/// Y + Yᵀ positive definite, which makes every frozen L(θ) have eigenvalues
+/// with positive real part (L is similar to J^{-1/2} Y J^{-1/2}), so the
+/// exact discretizations are stable for every sample time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gain<T: Scalar, const N: usize> {
+    y: SMatrix<T, N, N>,
+    y_inv: SMatrix<T, N, N>,
+}
+
+impl<T: Scalar, const N: usize> Gain<T, N> {
+    /// A gain from its matrix Y.
+    ///
+    /// # Errors
+    /// [`Error::InvalidGain`] if Y has a non-finite entry, is singular, or
+    /// Y + Yᵀ is not positive definite.
+    pub fn new(y: SMatrix<T, N, N>) -> Result<Self, Error> {
+        if !y.iter().all(|v| v.is_finite()) {
+            return Err(Error::InvalidGain {
+                reason: "an entry is not finite",
+            });
+        }
+        if (y + y.transpose()).cholesky().is_none() {
+            return Err(Error::InvalidGain {
+                reason: "Y + Yᵀ is not positive definite",
+            });
+        }
+        // Y + Yᵀ > 0 already excludes a singular Y; inversion can still fail
+        // numerically for a badly scaled one.
+        let y_inv = y.try_inverse().ok_or(Error::InvalidGain {
+            reason: "Y is singular",
+        })?;
+        if !y_inv.iter().all(|v| v.is_finite()) {
+            return Err(Error::InvalidGain {
+                reason: "Y is numerically singular",
+            });
+        }
+        Ok(Self { y, y_inv })
+    }
+
+    /// The paper's design generalised to N joints: Y = c times the
+    /// lower-triangular matrix of ones, so that p_i = c (θ̇1 + … + θ̇i) is c
+    /// times the absolute velocity of link i. For two joints this is
+    /// Y = c `[[1, 0], [1, 1]]` (eq. 16).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `c` not finite and > 0.
+    pub fn paper(c: T) -> Result<Self, Error> {
+        let c = require_positive("c", c)?;
+        let y = SMatrix::from_fn(|i, j| if j <= i { c } else { T::zero() });
+        // Its inverse is (1/c) times the bidiagonal difference matrix.
+        let y_inv: SMatrix<T, N, N> = SMatrix::from_fn(|i, j| {
+            if i == j {
+                T::one() / c
+            } else if j + 1 == i {
+                -T::one() / c
+            } else {
+                T::zero()
+            }
+        });
+        if !y_inv.iter().all(|v| v.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "c",
+                index: None,
+                value: c.to_f64(),
+                requirement: "must be large enough that 1/c is finite",
+            });
+        }
+        Ok(Self { y, y_inv })
+    }
+
+    /// Y.
+    pub fn matrix(&self) -> &SMatrix<T, N, N> {
+        &self.y
+    }
+
+    /// Y⁻¹.
+    pub fn inverse(&self) -> &SMatrix<T, N, N> {
+        &self.y_inv
+    }
+
+    /// The error for a gain so large that an ordinary sample overflows.
+    pub(crate) fn too_large(&self) -> Error {
+        let largest = self
+            .y
+            .iter()
+            .fold(T::zero(), |m, v| if v.abs() > m { v.abs() } else { m });
+        Error::InvalidParameter {
+            name: "gain",
+            index: None,
+            value: largest.to_f64(),
+            requirement: "too large for this sample time: an ordinary sample (1 rad/s) \
+                          would overflow the estimate",
+        }
+    }
+}

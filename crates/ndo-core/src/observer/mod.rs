@@ -1,0 +1,27 @@
+//! Disturbance observers: the interface they share, the guard every one runs
+//! under, and the designs (Chen's observer, and the basic observer (3) for
+//! reference).
+
+mod basic;
+mod chen;
+mod design;
+mod disturbance_observer;
+mod gain;
+mod guard;
+mod guarded;
+mod health;
+mod log;
+mod method;
+mod stability;
+
+pub use basic::BasicObserver;
+pub use chen::{Chen, ChenObserver, ChenSample, ChenState};
+pub use design::{Design, DesignState, Sample, Update};
+pub use disturbance_observer::DisturbanceObserver;
+pub use gain::Gain;
+pub use guard::{FaultPolicy, Guard};
+pub use guarded::{Observer, ObserverState};
+pub use health::Health;
+pub use log::{LogRow, RowError};
+pub use method::{Method, UnknownMethod};
+pub use stability::{StabilityLimit, stability_limit};

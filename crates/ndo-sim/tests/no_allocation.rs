@@ -1,0 +1,36 @@
+//! A closed loop allocates nothing: a counting global allocator wraps the
+//! system one for this whole test binary, counting per thread.
+
+use ndo_core::nalgebra::Vector2;
+use ndo_core::{LowPassSpec, Method, TwoLinkArm, TwoLinkObserver};
+use ndo_sim::{ClosedLoop, RevisedFriction, SimConfig};
+
+#[global_allocator]
+static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
+
+/// Allocations made by `f` on this thread.
+fn allocations_in(f: impl FnOnce()) -> u64 {
+    ndo_alloc_count::allocations_in(f).1
+}
+
+#[test]
+fn closed_loops_do_not_allocate() {
+    let arm = TwoLinkArm::<f64>::default();
+    // A 1e4-sample closed loop with noise, a velocity filter and
+    // compensation (c = 1, as in the paper's experiment), results handed to
+    // a callback.
+    let observer = TwoLinkObserver::paper(arm, 1.0, 1e-3, Method::Foh).unwrap();
+    let mut config = SimConfig::paper();
+    config.duration = 10.0;
+    config.compensation = true;
+    config.velocity_noise = Vector2::new(0.01, 0.01);
+    config.velocity_filter = LowPassSpec::Butterworth(100.0);
+    let mut sim = ClosedLoop::new(arm, RevisedFriction::paper(), observer, config).unwrap();
+    assert_eq!(sim.sample_count(), 10_000);
+    let mut samples = 0usize;
+    let n = allocations_in(|| {
+        sim.run(|_| samples += 1).unwrap();
+    });
+    assert_eq!(samples, 10_000);
+    assert_eq!(n, 0, "closed loop: {n} allocations");
+}
