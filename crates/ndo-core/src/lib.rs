@@ -62,9 +62,10 @@ pub use filter::{
 };
 pub use model::{Arm, InertiaBounds};
 pub use observer::{
-    BasicObserver, Chen, ChenObserver, ChenSample, ChenState, Design, DesignState,
-    DisturbanceObserver, FaultPolicy, Gain, Guard, Health, LogRow, Method, Observer, ObserverState,
-    RowError, Sample, StabilityLimit, UnknownMethod, Update, stability_limit,
+    BasicObserver, Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, Design,
+    DesignState, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, LogRow, Method, Observer,
+    ObserverState, PAPER_GAIN, RowError, Sample, StabilityLimit, UnknownMethod, Update,
+    stability_limit,
 };
 pub use scalar::Scalar;
 pub use two_link::{

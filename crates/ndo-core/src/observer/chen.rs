@@ -327,6 +327,15 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Chen<T, A, N> {
     }
 }
 
+/// The gain the paper simulates with, c = 50 (Section IV-B): the default of
+/// the bindings and the command line. Lower it for noisy velocities (the
+/// paper's own arm used c = 1).
+pub const PAPER_GAIN: f64 = 50.0;
+
+/// The sample time the bindings and the command line default to, s (1 kHz;
+/// the paper names none).
+pub const DEFAULT_SAMPLE_TIME: f64 = 1e-3;
+
 /// Chen's observer under the guard.
 pub type ChenObserver<T, A, const N: usize> = Observer<T, Chen<T, A, N>, N>;
 

@@ -21,6 +21,25 @@ pub enum FaultPolicy {
     Hold,
 }
 
+impl FaultPolicy {
+    /// Every policy, default first.
+    pub const ALL: [FaultPolicy; 2] = [FaultPolicy::Reject, FaultPolicy::Hold];
+
+    /// The policy's name as the bindings and files spell it: `"raise"`
+    /// (return the error) or `"hold"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            FaultPolicy::Reject => "raise",
+            FaultPolicy::Hold => "hold",
+        }
+    }
+
+    /// The policy named `name` (as [`Self::name`] spells it).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
 /// Plausibility limits and options checked in every step. All off by
 /// default.
 #[derive(Debug, Clone, Copy, PartialEq)]

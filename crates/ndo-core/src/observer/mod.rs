@@ -15,7 +15,7 @@ mod method;
 mod stability;
 
 pub use basic::BasicObserver;
-pub use chen::{Chen, ChenObserver, ChenSample, ChenState};
+pub use chen::{Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, PAPER_GAIN};
 pub use design::{Design, DesignState, Sample, Update};
 pub use disturbance_observer::DisturbanceObserver;
 pub use gain::Gain;
