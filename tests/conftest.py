@@ -18,8 +18,10 @@ settings.register_profile(
     max_examples=60,
     deadline=None,
     # The same examples every run, so a CI result is reproducible; the
-    # thorough profile searches afresh.
+    # thorough profile searches afresh. No example database either: examples
+    # saved by an earlier (thorough or failing) run must not change this one.
     derandomize=True,
+    database=None,
     suppress_health_check=[HealthCheck.too_slow],
     print_blob=True,
 )

@@ -317,7 +317,7 @@ def test_constructors_that_succeed_can_step_an_ordinary_sample():
     ("obj", "words"),
     [
         (ndo.Observer, ["arm", "c", "dt", "method", "on_fault", "rad/s", "θ̇ > 0", "foh"]),
-        (ndo.Observer.run, ["(T, 2)", "dt[0]", "u0", "bit", "GIL", "row"]),
+        (ndo.Observer.run, ["(T, N)", "dt[0]", "u0", "bit", "GIL", "row"]),
         (ndo.Observer.step, ["theta", "rad", "u_{k−1}", "InputError"]),
         (ndo.simulate, ["plant_dt", "velocity_noise", "rad/s", "compensation", "GIL"]),
         (ndo.VelocityFilter, ["cutoff_hz", "Hz", "non-finite"]),

@@ -10,6 +10,11 @@ line, plotting and data I/O.
 """
 
 from ndo._ndo import (
+    DEFAULT_C,
+    DEFAULT_DT,
+    FAULT_POLICIES,
+    FILTER_KINDS,
+    METHODS,
     Certificate,
     ConcurrentUseError,
     CoulombViscous,
@@ -28,15 +33,22 @@ from ndo._ndo import (
     UnstableMethodError,
     VelocityFilter,
     __version__,
+    certificate,
     design_gain,
     estimate_error,
     lyapunov,
     lyapunov_rate,
     simulate,
+    stability_limit,
     steady_state_error,
 )
 
 __all__ = [
+    "DEFAULT_C",
+    "DEFAULT_DT",
+    "FAULT_POLICIES",
+    "FILTER_KINDS",
+    "METHODS",
     "Certificate",
     "ConcurrentUseError",
     "CoulombViscous",
@@ -55,10 +67,12 @@ __all__ = [
     "UnstableMethodError",
     "VelocityFilter",
     "__version__",
+    "certificate",
     "design_gain",
     "estimate_error",
     "lyapunov",
     "lyapunov_rate",
     "simulate",
+    "stability_limit",
     "steady_state_error",
 ]

@@ -18,7 +18,22 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: Final[str]
+#: The discretizations, default first.
+METHODS: Final[list[str]]
+#: The fault policies, default first.
+FAULT_POLICIES: Final[list[str]]
+#: The velocity filter kinds.
+FILTER_KINDS: Final[list[str]]
+#: The default gain: the paper's simulation, c = 50.
+DEFAULT_C: Final[float]
+#: The default sample time, s.
+DEFAULT_DT: Final[float]
 __all__ = [
+    "DEFAULT_C",
+    "DEFAULT_DT",
+    "FAULT_POLICIES",
+    "FILTER_KINDS",
+    "METHODS",
     "Certificate",
     "ConcurrentUseError",
     "CoulombViscous",
@@ -39,11 +54,13 @@ __all__ = [
     "__version__",
     "_heap_allocations",
     "_rebuild_observer",
+    "certificate",
     "design_gain",
     "estimate_error",
     "lyapunov",
     "lyapunov_rate",
     "simulate",
+    "stability_limit",
     "steady_state_error",
 ]
 
@@ -249,11 +266,12 @@ class Observer:
     def __new__(
         cls,
         arm: TwoLinkArm,
-        c: float,
-        dt: float,
+        c: float | None = None,
+        dt: float | None = None,
         method: _Method = "foh",
         d0: _Pair | None = None,
         *,
+        gain: npt.ArrayLike | None = None,
         dtheta_max: _Pair | None = None,
         u_max: _Pair | None = None,
         dt_ratio_max: float | None = None,
@@ -269,6 +287,12 @@ class Observer:
         """Start a new health record."""
     @property
     def on_fault(self) -> Literal["raise", "hold"]: ...
+    @property
+    def dof(self) -> int:
+        """The number of joints."""
+    @property
+    def gain(self) -> _Matrix:
+        """The gain matrix Y, shape (N, N)."""
     def __copy__(self) -> Observer: ...
     def __deepcopy__(self, memo: object, /) -> Observer: ...
     def __reduce__(self) -> tuple[object, ...]: ...
@@ -313,7 +337,8 @@ class Observer:
     def certificate(self, dtheta2_max: float) -> Certificate:
         """The guarantee of this gain for |θ̇2| ≤ dtheta2_max."""
     @property
-    def c(self) -> float: ...
+    def c(self) -> float | None:
+        """The gain c; None when the observer was given a whole matrix Y."""
     @property
     def dt(self) -> float: ...
     @property
@@ -348,6 +373,17 @@ class VelocityFilter:
         """Filter a time-first (N, 2) array, continuing from the current state."""
     def reset(self) -> None:
         """Forget the past."""
+
+def certificate(arm: TwoLinkArm, c: float, dtheta2_max: float) -> Certificate:
+    """The paper's guarantee (eqs. 17, 23–29) for the gain c on a two-link
+    arm while |θ̇2| ≤ dtheta2_max (rad/s)."""
+
+def stability_limit(
+    arm: TwoLinkArm, c: float, method: _Method = "foh"
+) -> tuple[float | None, float]:
+    """(max_stable_dt, max_eigenvalue): the largest sample time at which the
+    method keeps every mode of ė = −L e decaying (None for foh and zoh) and
+    the largest |λ(L)| over the arm's configurations, 1/s."""
 
 def estimate_error(
     t: npt.NDArray[np.float64], d: npt.ArrayLike, d_hat: npt.ArrayLike, t0: float = 0.0
@@ -445,7 +481,7 @@ class SimResult:
         """The estimate d̂_k, (N, 2)."""
     @property
     def c(self) -> float:
-        """The observer's gain."""
+        """The observer's gain (NaN if it was given a whole matrix Y)."""
     @property
     def dt(self) -> float:
         """The sample time, s."""

@@ -63,8 +63,8 @@ OBSERVER_KEYS = {
     "dt_ratio_max": False,
     "on_fault": False,
 }
-METHODS = ("foh", "zoh", "rk4", "euler")
-ON_FAULT = ("raise", "hold")
+METHODS = tuple(ndo.METHODS)
+ON_FAULT = tuple(ndo.FAULT_POLICIES)
 PER_JOINT = ("dtheta_max", "u_max")
 BOM = "\ufeff"
 

@@ -204,7 +204,7 @@ def _certify(args: argparse.Namespace) -> int:
     if args.rate is not None:
         c = ndo.design_gain(arm, w, args.rate)
         print(f"designed gain for a V decay rate of {number(args.rate)} 1/s: c = {number(c, 6)}")
-        cert = ndo.Observer(arm, c, 1e-3).certificate(w)
+        cert = ndo.certificate(arm, c, w)
     else:
         setting = ObserverSettings.resolve(args, spec).c
         if setting.path is None and setting.flag is None:
@@ -213,7 +213,7 @@ def _certify(args: argparse.Namespace) -> int:
             )
         c = setting.value
         try:
-            cert = ndo.Observer(arm, c, 1e-3).certificate(w)
+            cert = ndo.certificate(arm, c, w)
         except ndo.NdoError as err:
             raise setting.error(err) from err
     g = lambda x: number(x, 6)  # noqa: E731
@@ -416,7 +416,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--arm", required=True, metavar="ARM.toml", help="the arm model ([arm] or [links])"
     )
     p.add_argument("--c", type=_positive, help="observer gain (overrides [observer] c)")
-    p.add_argument("--method", choices=("foh", "zoh", "rk4", "euler"), help="discretization")
+    p.add_argument("--method", choices=ndo.METHODS, help="discretization")
     p.add_argument(
         "--filter",
         type=_filter,
@@ -450,7 +450,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--on-fault",
-        choices=("raise", "hold"),
+        choices=ndo.FAULT_POLICIES,
         help="a rejected row is an error (raise, the default) or holds the estimate (hold)",
     )
     p.add_argument(
@@ -497,12 +497,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--arm", metavar="ARM.toml", help="plant and model arm (default: the default arm)"
     )
     p.add_argument("--duration", type=_positive, default=8.0, help="s (default 8)")
-    p.add_argument("--dt", type=_positive, default=None, help="sample time, s (default 1e-3)")
+    p.add_argument("--dt", type=_positive, default=None, help=f"sample time, s (default {ndo.DEFAULT_DT:g})")
     p.add_argument(
         "--plant-dt", type=_positive, default=1e-4, help="RK4 plant step, s (default 1e-4)"
     )
     p.add_argument("--c", type=_positive, default=None, help="observer gain (default 50)")
-    p.add_argument("--method", choices=("foh", "zoh", "rk4", "euler"), default=None)
+    p.add_argument("--method", choices=ndo.METHODS, default=None)
     p.add_argument("--compensation", action="store_true", help="feed the estimate forward (Fig. 7)")
     p.add_argument("--friction", choices=("revised", "coulomb-viscous", "none"), default="revised")
     p.add_argument("--noise", type=_non_negative, default=0.0, help="tachometer noise std, rad/s")

@@ -25,17 +25,17 @@ import numpy as np
 import ndo
 from ndo.progress import stage
 
-SAMPLE_TIME = 1e-3
+SAMPLE_TIME = ndo.DEFAULT_DT
 PLANT_STEP = 1e-4
 DURATION = 8.0
 SETTLE = 0.5  # s excluded from the estimate metrics (start-up transient)
-PAPER_C = 50.0
+PAPER_C = ndo.DEFAULT_C
 EXPERIMENT_C = 1.0
 NOISE_STD = 0.01  # rad/s, tachometer noise
 FILTER = ("butterworth", 100.0)  # Hz
 SEED = 2000
 C_SWEEP = tuple(float(c) for c in np.geomspace(0.3, 300.0, 13))
-METHODS = ("foh", "zoh", "rk4", "euler")
+METHODS = tuple(ndo.METHODS)
 COMPARE_C = 20.0  # a gain at which all four methods run at 1 kHz
 
 
@@ -148,7 +148,7 @@ def run(out_dir: str, stdout: IO[str] | None = None, stderr: IO[str] | None = No
             except ndo.UnstableMethodError:
                 if c in C_SWEEP:
                     table[method].append(None)
-                limits[method][f"{c:g}"] = ndo.Observer(arm, c, 1e-9, method).max_stable_dt
+                limits[method][f"{c:g}"] = ndo.stability_limit(arm, c, method)[0]
                 continue
             d_hat = obs.run(base.theta, base.dtheta_measured, base.u)
             rms, _ = ndo.estimate_error(base.t, base.d, d_hat, t0=SETTLE)

@@ -17,9 +17,9 @@ from ndo.human import number
 
 #: The gain used when neither --c nor [observer] c is given: the paper's
 #: simulation value. Lower it for noisy velocities (the paper's arm used 1).
-DEFAULT_C = 50.0
-DEFAULT_METHOD = "foh"
-DEFAULT_ON_FAULT = "raise"
+DEFAULT_C = ndo.DEFAULT_C
+DEFAULT_METHOD = ndo.METHODS[0]
+DEFAULT_ON_FAULT = ndo.FAULT_POLICIES[0]
 #: The guard's settings, off unless given.
 GUARD = ("dtheta_max", "u_max", "dt_ratio_max")
 #: Each setting's flag.
@@ -148,7 +148,7 @@ class ObserverSettings:
         """Refuses a bad gain or guard setting before any work is done (the
         method's stability depends on h, so it is checked with the log's)."""
         try:
-            ndo.Observer(arm, self.c.value, 1e-3, "foh", **self.guard())
+            ndo.Observer(arm, self.c.value, ndo.DEFAULT_DT, DEFAULT_METHOD, **self.guard())
         except ndo.NdoError as err:
             setting = self.for_argument(err.argument)
             if setting is None:

@@ -6,7 +6,10 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
-use crate::convert::{Reduced, array1, finite, finite_vector, matrix, py_repr, vector_or};
+use crate::convert::{
+    Reduced, array1, finite, finite_result, finite_vector, matrix, py_repr, vector_or,
+};
+use crate::dispatch::AnyArm;
 use crate::errors::{NdoResult, input};
 
 /// A two-link planar arm with inertia parameters j1, j2, j3, x and gravity
@@ -101,7 +104,10 @@ impl PyTwoLinkArm {
         theta: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let th = finite_vector(theta, "theta")?;
-        Ok(matrix(py, &self.inner.inertia(&th)))
+        Ok(matrix(
+            py,
+            &finite_result(self.inner.inertia(&th), "J(theta)")?,
+        ))
     }
 
     /// J̄(θ) of eq. (21), shape (2, 2).
@@ -111,7 +117,10 @@ impl PyTwoLinkArm {
         theta: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let th = finite_vector(theta, "theta")?;
-        Ok(matrix(py, &self.inner.inertia_bar(&th)))
+        Ok(matrix(
+            py,
+            &finite_result(self.inner.inertia_bar(&th), "inertia_bar")?,
+        ))
     }
 
     /// G(θ, θ̇), shape (2,).
@@ -123,7 +132,10 @@ impl PyTwoLinkArm {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let th = finite_vector(theta, "theta")?;
         let w = finite_vector(dtheta, "dtheta")?;
-        Ok(array1(py, &self.inner.bias(&th, &w)))
+        Ok(array1(
+            py,
+            &finite_result(self.inner.bias(&th, &w), "G(theta, dtheta)")?,
+        ))
     }
 
     /// The Coriolis matrix C(θ, θ̇), shape (2, 2).
@@ -135,7 +147,10 @@ impl PyTwoLinkArm {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let th = finite_vector(theta, "theta")?;
         let w = finite_vector(dtheta, "dtheta")?;
-        Ok(matrix(py, &self.inner.coriolis(&th, &w)))
+        Ok(matrix(
+            py,
+            &finite_result(self.inner.coriolis(&th, &w), "C(theta, dtheta)")?,
+        ))
     }
 
     /// θ̈ = J(θ)⁻¹ (u + d − G(θ, θ̇)), shape (2,).
@@ -156,7 +171,7 @@ impl PyTwoLinkArm {
             .inner
             .forward_dynamics(&th, &w, &u, &d)
             .ok_or_else(|| input("theta", "J(theta) is singular".to_owned()))?;
-        Ok(array1(py, &acc))
+        Ok(array1(py, &finite_result(acc, "the acceleration")?))
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
@@ -185,5 +200,23 @@ impl PyTwoLinkArm {
             py_repr(py, a.g1()),
             py_repr(py, a.g2())
         )
+    }
+}
+
+/// An `arm` argument as the core's arm.
+pub fn arm_argument(obj: &Bound<'_, PyAny>) -> PyResult<AnyArm> {
+    if let Ok(a) = obj.cast::<PyTwoLinkArm>() {
+        return Ok(AnyArm::TwoLink(a.get().inner));
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "arm must be a TwoLinkArm, got {}",
+        crate::convert::describe(obj)
+    )))
+}
+
+/// The Python object for an arm.
+pub fn arm_object<'py>(py: Python<'py>, arm: AnyArm) -> PyResult<Bound<'py, PyAny>> {
+    match arm {
+        AnyArm::TwoLink(inner) => Ok(Bound::new(py, PyTwoLinkArm { inner })?.into_any()),
     }
 }

@@ -223,6 +223,22 @@ pub fn finite_vector<const N: usize>(
     finite(vector(obj, name)?, name)
 }
 
+/// Refuses a result with a non-finite entry: finite inputs so large that the
+/// model's arithmetic overflows (the observer refuses them the same way).
+pub fn finite_result<const R: usize, const C: usize>(
+    m: SMatrix<f64, R, C>,
+    what: &str,
+) -> PyResult<SMatrix<f64, R, C>> {
+    if m.iter().all(|v| v.is_finite()) {
+        Ok(m)
+    } else {
+        Err(input(
+            what,
+            format!("the inputs are too large: {what} overflows"),
+        ))
+    }
+}
+
 /// A (N,) float64 array.
 pub fn array1<'py, const N: usize>(
     py: Python<'py>,

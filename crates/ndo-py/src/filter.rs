@@ -10,17 +10,19 @@ use crate::errors::{NdoResult, in_use, parameter};
 
 /// Parses a filter kind and cutoff into the core's specification.
 pub fn spec(kind: &str, cutoff_hz: f64) -> PyResult<LowPassSpec<f64>> {
-    match kind {
-        "none" => Ok(LowPassSpec::None),
-        "lowpass" | "first-order" => Ok(LowPassSpec::FirstOrder(cutoff_hz)),
-        "butterworth" => Ok(LowPassSpec::Butterworth(cutoff_hz)),
-        other => Err(parameter(
+    LowPassSpec::from_kind(kind, cutoff_hz).ok_or_else(|| {
+        let kinds: Vec<String> = LowPassSpec::<f64>::KINDS
+            .iter()
+            .map(|k| format!("{k:?}"))
+            .collect();
+        parameter(
             "kind",
             format!(
-                "filter kind = {other:?} is invalid: expected \"none\", \"lowpass\" or \"butterworth\""
+                "filter kind = {kind:?} is invalid: expected one of {}",
+                kinds.join(", ")
             ),
-        )),
-    }
+        )
+    })
 }
 
 /// A per-joint low-pass filter for measured velocities, run sample by sample,

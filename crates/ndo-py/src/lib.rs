@@ -4,10 +4,13 @@
 //! maps errors to Python exceptions; every model equation lives in ndo-core.
 
 mod arm;
+mod certificate;
 mod convert;
+mod dispatch;
 mod errors;
 mod filter;
 mod friction;
+mod health;
 mod heap;
 mod lyapunov;
 mod metrics;
@@ -19,6 +22,8 @@ mod ndo_module {
     #[pymodule_export]
     use super::arm::PyTwoLinkArm;
     #[pymodule_export]
+    use super::certificate::{PyCertificate, certificate, stability_limit};
+    #[pymodule_export]
     use super::errors::{
         ConcurrentUseError, InputError, NdoError, ParameterError, SimulationError,
         UnstableMethodError,
@@ -28,13 +33,15 @@ mod ndo_module {
     #[pymodule_export]
     use super::friction::{PyCoulombViscous, PyRevisedFriction};
     #[pymodule_export]
+    use super::health::PyHealth;
+    #[pymodule_export]
     use super::heap::_heap_allocations;
     #[pymodule_export]
     use super::lyapunov::{design_gain, lyapunov, lyapunov_rate};
     #[pymodule_export]
     use super::metrics::{estimate_error, steady_state_error};
     #[pymodule_export]
-    use super::observer::{_rebuild_observer, PyCertificate, PyHealth, PyObserver};
+    use super::observer::{_rebuild_observer, PyObserver};
     #[pymodule_export]
     use super::sim::{PyLoadStep, PySimResult, PySine, PySquare, simulate};
 
@@ -42,6 +49,17 @@ mod ndo_module {
     fn init(m: &pyo3::Bound<'_, pyo3::types::PyModule>) -> pyo3::PyResult<()> {
         use pyo3::types::PyModuleMethods;
         super::errors::install_defaults(m.py())?;
-        m.add("__version__", env!("CARGO_PKG_VERSION"))
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        // One source for the names and defaults the Python layer uses.
+        let methods: Vec<&str> = ndo_core::Method::ALL.iter().map(|m| m.name()).collect();
+        m.add("METHODS", methods)?;
+        let policies: Vec<&str> = ndo_core::FaultPolicy::ALL
+            .iter()
+            .map(|p| p.name())
+            .collect();
+        m.add("FAULT_POLICIES", policies)?;
+        m.add("FILTER_KINDS", ndo_core::LowPassSpec::<f64>::KINDS.to_vec())?;
+        m.add("DEFAULT_C", ndo_core::PAPER_GAIN)?;
+        m.add("DEFAULT_DT", ndo_core::DEFAULT_SAMPLE_TIME)
     }
 }

@@ -1,58 +1,111 @@
-//! `ndo.Observer`, `ndo.Health` and `ndo.Certificate`.
+//! `ndo.Observer`: Chen's observer on any arm, one class for every joint
+//! count.
 
-use ndo_core::nalgebra::Vector2;
-use ndo_core::{Certificate, FaultPolicy, Guard, Health, LogRow, Method, TwoLinkObserver};
+use std::sync::{Mutex, MutexGuard, TryLockError};
+
+use ndo_core::nalgebra::{SMatrix, SVector};
+use ndo_core::{
+    ChenObserver, DEFAULT_SAMPLE_TIME, FaultPolicy, Gain, Guard, Health, LogRow, Method, PAPER_GAIN,
+};
 use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::arm::PyTwoLinkArm;
+use crate::arm::{arm_argument, arm_object};
 use crate::convert::{
-    array1, column, optional_vector, py_repr, reserve_rows, rows, rows_array, vector, vector_or,
+    array1, column, matrix, optional_vector, py_repr, reserve_rows, rows, rows_array, vector,
 };
+use crate::dispatch::AnyObserver;
 use crate::errors::{NdoResult, in_use, input, parameter};
+use crate::health::PyHealth;
+use crate::{with_arm, with_observer};
 
 /// Parses a method name, naming the argument on failure.
 pub fn method(name: &str) -> PyResult<Method> {
     name.parse::<Method>().map_err(|_| {
+        let names: Vec<String> = Method::ALL
+            .iter()
+            .map(|m| format!("{:?}", m.name()))
+            .collect();
         parameter(
             "method",
             format!(
-                "method = {name:?} is invalid: expected one of \"foh\", \"zoh\", \"rk4\", \"euler\""
+                "method = {name:?} is invalid: expected one of {}",
+                names.join(", ")
             ),
         )
     })
 }
 
-/// The nonlinear disturbance observer of Chen et al. (2000) on a two-link arm.
+/// Parses a fault policy name, naming the argument on failure.
+pub fn policy(name: &str) -> PyResult<FaultPolicy> {
+    FaultPolicy::from_name(name).ok_or_else(|| {
+        let names: Vec<String> = FaultPolicy::ALL
+            .iter()
+            .map(|p| format!("{:?}", p.name()))
+            .collect();
+        parameter(
+            "on_fault",
+            format!(
+                "on_fault = {name:?} is invalid: expected {}",
+                names.join(" or ")
+            ),
+        )
+    })
+}
+
+/// The gain as given: the scalar c (Y = the arm's default shape times c) or
+/// the whole matrix Y.
+#[derive(Debug, Clone)]
+pub enum GainSpec {
+    /// c, with the arm's default Y: the paper's c `[[1, 0], [1, 1]]` for the
+    /// two-link arm, c·I for any other.
+    Scale(f64),
+    /// Y itself, row-major.
+    Matrix(Vec<f64>),
+}
+
+/// The gain matrix Y for an N-joint arm.
+fn gain_of<const N: usize>(spec: &GainSpec, two_link: bool) -> NdoResult<Gain<f64, N>> {
+    Ok(match spec {
+        GainSpec::Scale(c) if two_link => Gain::paper(*c)?,
+        GainSpec::Scale(c) => Gain::scaled_identity(*c)?,
+        GainSpec::Matrix(y) => Gain::new(SMatrix::from_row_slice(y))?,
+    })
+}
+
+/// The nonlinear disturbance observer of Chen et al. (2000), on any arm.
 ///
-/// Observer(arm, c, dt, method="foh", d0=None, *, dtheta_max=None, u_max=None,
-///          dt_ratio_max=None, certified_dtheta2_max=None, saturation=None,
-///          on_fault="raise")
+/// Observer(arm, c=None, dt=None, method="foh", d0=None, *, gain=None,
+///          dtheta_max=None, u_max=None, dt_ratio_max=None,
+///          certified_dtheta2_max=None, saturation=None, on_fault="raise")
 ///
-/// It estimates the disturbance d in J(θ) θ̈ + G(θ, θ̇) = T + d from joint
-/// angles θ (rad), velocities θ̇ (rad/s) and inputs T (the arm's input units,
-/// usually N·m). d is what acts on the arm: friction opposes motion, so it is
-/// negative when θ̇ > 0. The gain is the paper's Y = c [[1, 0], [1, 1]]
-/// (eq. 16), so that p = Y θ̇ and L(θ) = Y J(θ)⁻¹ (eqs. 10, 19); the error
+/// It estimates the disturbance d in M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + d (the
+/// paper's J(θ) θ̈ + G(θ, θ̇) = T + d) from joint angles θ (rad), velocities θ̇
+/// (rad/s) and inputs T (the arm's input units, usually N·m). d is what acts
+/// on the arm: friction opposes motion, so it is negative when θ̇ > 0. With
+/// the gain Y, p = Y θ̇ and L(θ) = Y J(θ)⁻¹ (eqs. 10, 19), so that the error
 /// e = d − d̂ obeys ė = ḋ − L e (14).
 ///
 /// Arguments:
-///   arm: a TwoLinkArm, the model (eq. 15).
-///   c: the gain, 1/s-like (> 0). The paper simulates with c = 50 and runs
-///      its real arm, with a noisy tachometer, at c = 1.
-///   dt: the nominal sample time, s (> 0).
+///   arm: the model: a TwoLinkArm (eq. 15).
+///   c: the gain, 1/s-like (> 0; default 50, the paper's simulation). For
+///      the two-link arm Y = c [[1, 0], [1, 1]] (eq. 16); for other arms
+///      Y = c·I. The paper's real arm, with a noisy tachometer, ran at c = 1.
+///   dt: the nominal sample time, s (> 0; default 0.001).
 ///   method: the discretization. "foh" (default): exact with a first-order
 ///      hold, stable for every dt. "zoh": exact with everything held, stable
 ///      but biased by about (dt/2) Y θ̈. "rk4" and "euler": explicit, refused
 ///      with UnstableMethodError where they would diverge.
-///   d0: the initial estimate, a pair (default (0, 0)).
-///   dtheta_max, u_max: physical limits per joint (pairs; inf for none): a
-///      sample beyond them is rejected like a NaN.
+///   d0: the initial estimate, one value per joint (default zeros).
+///   gain: Y itself, an (N, N) array, instead of c (Y + Yᵀ must be positive
+///      definite).
+///   dtheta_max, u_max: physical limits per joint (inf for none): a sample
+///      beyond them is rejected like a NaN.
 ///   dt_ratio_max: a step_dt or run period more than this factor away from
 ///      dt is rejected.
-///   certified_dtheta2_max: |θ̇2| beyond it is accepted but counted as
-///      uncertified (the bound (17) no longer guarantees decay).
+///   certified_dtheta2_max: (two-link arm) |θ̇2| beyond it is accepted but
+///      counted as uncertified (the bound (17) no longer guarantees decay).
 ///   saturation: clamp each estimate to ±saturation[i] (the state too).
 ///   on_fault: "raise" (default) raises InputError for a rejected sample and
 ///      leaves the observer exactly as it was; "hold" returns the held
@@ -61,54 +114,55 @@ pub fn method(name: &str) -> PyResult<Method> {
 ///
 /// Step contract: d̂_k = step(θ_k, θ̇_k, u_{k−1}), with u the input applied
 /// during the period that just ended; the first step only records the
-/// sample. Pairs are tuples (fastest), lists or 1-D arrays of real numbers;
-/// complex numbers, text and masked arrays are refused.
+/// sample. Per-joint arguments are tuples (fastest), lists or 1-D arrays of
+/// real numbers; complex numbers, text and masked arrays are refused.
 ///
 /// Observers pickle and copy: a restored one continues bit-identically. An
 /// Observer is not shared between threads while it runs: a call from another
 /// thread during run() raises ConcurrentUseError and changes nothing.
-#[pyclass(name = "Observer", module = "ndo._ndo")]
-#[derive(Clone)]
+#[pyclass(name = "Observer", module = "ndo._ndo", frozen)]
 pub struct PyObserver {
-    pub inner: TwoLinkObserver<f64>,
-    pub c: f64,
+    inner: Mutex<AnyObserver>,
+    dof: usize,
+    gain: GainSpec,
 }
 
 /// The health record's counters, as pickled: accepted, rejected, held,
 /// uncertified, saturated, max λh.
 type HealthState = (u64, u64, u64, u64, u64, f64);
-/// A pair, as pickled.
-type Pair = (f64, f64);
 /// The observer's state, as pickled: estimate, last (θ, θ̇) if any, health,
 /// and the input applied since the last sample if known.
-type ObserverPickle = (Pair, Option<(Pair, Pair)>, HealthState, Option<Pair>);
+type ObserverPickle = (
+    Vec<f64>,
+    Option<(Vec<f64>, Vec<f64>)>,
+    HealthState,
+    Option<Vec<f64>>,
+);
 
-fn pair(v: Vector2<f64>) -> Pair {
-    (v[0], v[1])
-}
+impl PyObserver {
+    /// The observer, or ConcurrentUseError if another call holds it.
+    pub fn lock(&self) -> PyResult<MutexGuard<'_, AnyObserver>> {
+        match self.inner.try_lock() {
+            Ok(guard) => Ok(guard),
+            // A panic cannot happen inside (the core never panics); a poisoned
+            // lock would still hold a consistent value.
+            Err(TryLockError::Poisoned(p)) => Ok(p.into_inner()),
+            Err(TryLockError::WouldBlock) => Err(in_use("Observer")),
+        }
+    }
 
-fn vec2(p: Pair) -> Vector2<f64> {
-    Vector2::new(p.0, p.1)
-}
+    /// A copy of the Rust observer.
+    pub fn snapshot(&self) -> PyResult<AnyObserver> {
+        Ok(self.lock()?.clone())
+    }
 
-/// A shared borrow, or ConcurrentUseError if a run holds the object.
-fn read<'py>(slf: &Bound<'py, PyObserver>) -> PyResult<PyRef<'py, PyObserver>> {
-    slf.try_borrow().map_err(|_| in_use("Observer"))
-}
-
-/// An exclusive borrow, or ConcurrentUseError if another call holds it.
-fn write<'py>(slf: &Bound<'py, PyObserver>) -> PyResult<PyRefMut<'py, PyObserver>> {
-    slf.try_borrow_mut().map_err(|_| in_use("Observer"))
-}
-
-fn policy(on_fault: &str) -> PyResult<FaultPolicy> {
-    match on_fault {
-        "raise" => Ok(FaultPolicy::Reject),
-        "hold" => Ok(FaultPolicy::Hold),
-        other => Err(parameter(
-            "on_fault",
-            format!("on_fault = {other:?} is invalid: expected \"raise\" or \"hold\""),
-        )),
+    fn from_inner(inner: AnyObserver, gain: GainSpec) -> Self {
+        let dof = inner.dof();
+        Self {
+            inner: Mutex::new(inner),
+            dof,
+            gain,
+        }
     }
 }
 
@@ -117,15 +171,16 @@ impl PyObserver {
     #[new]
     #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (
-        arm, c, dt, method="foh", d0=None, *, dtheta_max=None, u_max=None, dt_ratio_max=None,
-        certified_dtheta2_max=None, saturation=None, on_fault="raise"
+        arm, c=None, dt=None, method="foh", d0=None, *, gain=None, dtheta_max=None, u_max=None,
+        dt_ratio_max=None, certified_dtheta2_max=None, saturation=None, on_fault="raise"
     ))]
     fn new(
-        arm: &Bound<'_, PyTwoLinkArm>,
-        c: f64,
-        dt: f64,
+        arm: &Bound<'_, PyAny>,
+        c: Option<f64>,
+        dt: Option<f64>,
         method: &str,
         d0: Option<&Bound<'_, PyAny>>,
+        gain: Option<&Bound<'_, PyAny>>,
         dtheta_max: Option<&Bound<'_, PyAny>>,
         u_max: Option<&Bound<'_, PyAny>>,
         dt_ratio_max: Option<f64>,
@@ -134,87 +189,136 @@ impl PyObserver {
         on_fault: &str,
     ) -> NdoResult<Self> {
         let m = self::method(method)?;
-        let d0 = vector_or(d0, "d0", Vector2::zeros())?;
-        let guard = Guard {
-            dtheta_max: optional_vector(dtheta_max, "dtheta_max")?,
-            u_max: optional_vector(u_max, "u_max")?,
-            dt_ratio_max,
-            certified_dtheta_max: certified_dtheta2_max.map(|w| Vector2::new(f64::INFINITY, w)),
-            saturation: optional_vector(saturation, "saturation")?,
-            policy: policy(on_fault)?,
+        let policy = policy(on_fault)?;
+        let dt = dt.unwrap_or(DEFAULT_SAMPLE_TIME);
+        let arm = arm_argument(arm)?;
+        let spec = match (c, gain.filter(|g| !g.is_none())) {
+            (Some(_), Some(_)) => {
+                return Err(parameter(
+                    "gain",
+                    "pass either c or gain, not both: gain is the whole matrix Y".to_owned(),
+                )
+                .into());
+            }
+            (None, Some(y)) => GainSpec::Matrix(with_arm!(&arm, _a, N => {
+                let y = rows::<N>(y, "gain")?;
+                let a = y.as_array();
+                if a.shape()[0] != N {
+                    return Err(input(
+                        "gain",
+                        format!("gain must be a ({N}, {N}) matrix, got {} rows", a.shape()[0]),
+                    )
+                    .into());
+                }
+                a.iter().copied().collect::<Vec<f64>>()
+            })),
+            (c, None) => GainSpec::Scale(c.unwrap_or(PAPER_GAIN)),
         };
-        let inner = TwoLinkObserver::paper(arm.get().inner, c, dt, m)?
-            .with_initial_estimate(d0)?
-            .with_guard(guard)?;
-        Ok(Self { inner, c })
+        let settings = ChenSettings {
+            gain: &spec,
+            dt,
+            method: m,
+            d0,
+            dtheta_max,
+            u_max,
+            dt_ratio_max,
+            certified_dtheta2_max,
+            saturation,
+            policy,
+        };
+        let inner = AnyObserver::chen(arm, &settings)?;
+        Ok(Self::from_inner(inner, spec))
     }
 
     /// What the observer has seen so far (a Health record).
     #[getter]
-    fn health(slf: &Bound<'_, Self>) -> PyResult<PyHealth> {
-        Ok(PyHealth {
-            inner: read(slf)?.inner.health(),
-        })
+    fn health(&self) -> PyResult<PyHealth> {
+        Ok(PyHealth::from(
+            with_observer!(&*self.lock()?, o, N => o.health()),
+        ))
     }
 
     /// Starts a new health record.
-    fn reset_health(slf: &Bound<'_, Self>) -> PyResult<()> {
-        write(slf)?.inner.reset_health();
+    fn reset_health(&self) -> PyResult<()> {
+        with_observer!(&mut *self.lock()?, o, N => o.reset_health());
         Ok(())
     }
 
     /// How the guard treats a rejected sample: "raise" or "hold".
     #[getter]
-    fn on_fault(slf: &Bound<'_, Self>) -> PyResult<&'static str> {
-        Ok(read(slf)?.on_fault_name())
+    fn on_fault(&self) -> PyResult<&'static str> {
+        Ok(with_observer!(&*self.lock()?, o, N => o.guard().policy.name()))
     }
 
-    fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {
-        Ok(read(slf)?.clone())
+    /// The number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.dof
     }
 
-    fn __deepcopy__(slf: &Bound<'_, Self>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(read(slf)?.clone())
+    fn __copy__(&self) -> PyResult<Self> {
+        Ok(Self::from_inner(self.snapshot()?, self.gain.clone()))
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        self.__copy__()
     }
 
     /// Pickles as (constructor, its arguments, the state).
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
-        let this = read(slf)?;
-        let o = &this.inner;
-        let g = o.guard();
+        let this = slf.get();
+        let inner = this.snapshot()?;
         let kwargs = PyDict::new(py);
-        kwargs.set_item("dtheta_max", g.dtheta_max.map(pair))?;
-        kwargs.set_item("u_max", g.u_max.map(pair))?;
-        kwargs.set_item("dt_ratio_max", g.dt_ratio_max)?;
-        kwargs.set_item(
-            "certified_dtheta2_max",
-            g.certified_dtheta_max.map(|v| v[1]),
-        )?;
-        kwargs.set_item("saturation", g.saturation.map(pair))?;
-        kwargs.set_item("on_fault", this.on_fault_name())?;
-        let args = (
-            PyTwoLinkArm { inner: *o.arm() },
-            this.c,
-            o.sample_time(),
-            o.method().name(),
-            pair(o.initial_estimate()),
-        );
-        let state = o.state();
-        let h = o.health();
-        let pickled: ObserverPickle = (
-            pair(state.estimate()),
-            state.last_sample().map(|(th, w)| (pair(th), pair(w))),
-            (
-                h.accepted,
-                h.rejected,
-                h.held,
-                h.uncertified,
-                h.saturated,
-                h.max_lambda_h,
-            ),
-            state.input().map(pair),
-        );
+        let (args, pickled): (Bound<'py, PyTuple>, ObserverPickle) = with_observer!(&inner, o, N => {
+            let g = o.guard();
+            let list = |v: Option<SVector<f64, N>>| v.map(|v| v.as_slice().to_vec());
+            kwargs.set_item("dtheta_max", list(g.dtheta_max))?;
+            kwargs.set_item("u_max", list(g.u_max))?;
+            kwargs.set_item("dt_ratio_max", g.dt_ratio_max)?;
+            kwargs.set_item(
+                "certified_dtheta2_max",
+                g.certified_dtheta_max.map(|v| v[N - 1]),
+            )?;
+            kwargs.set_item("saturation", list(g.saturation))?;
+            kwargs.set_item("on_fault", g.policy.name())?;
+            let c = match &this.gain {
+                GainSpec::Scale(c) => Some(*c),
+                GainSpec::Matrix(y) => {
+                    let rows: Vec<Vec<f64>> = y.chunks(N).map(<[f64]>::to_vec).collect();
+                    kwargs.set_item("gain", rows)?;
+                    None
+                }
+            };
+            let args = PyTuple::new(
+                py,
+                [
+                    arm_object(py, inner.arm())?,
+                    c.into_pyobject(py)?.into_any(),
+                    o.sample_time().into_pyobject(py)?.into_any(),
+                    o.method().name().into_pyobject(py)?.into_any(),
+                    o.initial_estimate().as_slice().to_vec().into_pyobject(py)?.into_any(),
+                ],
+            )?;
+            let state = o.state();
+            let h = o.health();
+            let pickled: ObserverPickle = (
+                state.estimate().as_slice().to_vec(),
+                state
+                    .last_sample()
+                    .map(|(th, w)| (th.as_slice().to_vec(), w.as_slice().to_vec())),
+                (
+                    h.accepted,
+                    h.rejected,
+                    h.held,
+                    h.uncertified,
+                    h.saturated,
+                    h.max_lambda_h,
+                ),
+                state.input().map(|u| u.as_slice().to_vec()),
+            );
+            (args, pickled)
+        });
         let rebuild = py.import("ndo._ndo")?.getattr("_rebuild_observer")?;
         PyTuple::new(
             py,
@@ -230,9 +334,8 @@ impl PyObserver {
     /// estimate, the last sample and the input must be finite and within the
     /// observer's range, and the counters consistent. Nothing changes if a
     /// part is refused.
-    fn __setstate__(slf: &Bound<'_, Self>, state: ObserverPickle) -> NdoResult<()> {
-        let mut this = write(slf)?;
-        let (e, last, h, input) = state;
+    fn __setstate__(&self, state: ObserverPickle) -> NdoResult<()> {
+        let (e, last, h, carried) = state;
         let health = Health {
             accepted: h.0,
             rejected: h.1,
@@ -243,17 +346,34 @@ impl PyObserver {
             last_fault: None,
         };
         health.validate()?;
-        let restored = this.inner.state_from_parts(
-            vec2(e),
-            last.map(|(th, w)| (vec2(th), vec2(w))),
-            input.map(vec2),
-        )?;
-        this.inner.set_health(health)?;
-        this.inner.restore(restored);
+        let mut guard = self.lock()?;
+        with_observer!(&mut *guard, o, N => {
+            let v = |name: &str, x: &[f64]| -> PyResult<SVector<f64, N>> {
+                if x.len() != N {
+                    return Err(input(
+                        name,
+                        format!("{name} has {} values; the observer has {N} joints", x.len()),
+                    ));
+                }
+                Ok(SVector::from_column_slice(x))
+            };
+            let estimate = v("estimate", &e)?;
+            let last = match &last {
+                Some((th, w)) => Some((v("theta", th)?, v("dtheta", w)?)),
+                None => None,
+            };
+            let carried = match &carried {
+                Some(u) => Some(v("input", u)?),
+                None => None,
+            };
+            let restored = o.state_from_parts(estimate, last, carried)?;
+            o.set_health(health)?;
+            o.restore(restored);
+        });
         Ok(())
     }
 
-    /// step(theta, dtheta, u) -> (d1_hat, d2_hat)
+    /// step(theta, dtheta, u) -> tuple of N floats
     ///
     /// One step at the nominal sample time: d̂_k = step(θ_k, θ̇_k, u_{k−1}).
     /// theta (rad) and dtheta (rad/s) are sampled at t_k; u is the input
@@ -265,43 +385,36 @@ impl PyObserver {
     /// A rejected sample (non-finite, beyond a guard limit, or too large)
     /// raises InputError naming the argument, joint and value, and leaves the
     /// observer unchanged; with on_fault="hold" it returns the held estimate.
-    fn step(
-        slf: &Bound<'_, Self>,
-        theta: &Bound<'_, PyAny>,
-        dtheta: &Bound<'_, PyAny>,
-        u: &Bound<'_, PyAny>,
-    ) -> NdoResult<Pair> {
-        // Convert first: a value's __float__ may run Python code.
-        let th = vector(theta, "theta")?;
-        let w = vector(dtheta, "dtheta")?;
-        let u = vector(u, "u")?;
-        let d = write(slf)?.inner.step(th, w, u)?;
-        Ok(pair(d))
+    fn step<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+    ) -> NdoResult<Bound<'py, PyTuple>> {
+        self.step_with(py, theta, dtheta, u, None)
     }
 
-    /// step_dt(theta, dtheta, u, dt) -> (d1_hat, d2_hat)
+    /// step_dt(theta, dtheta, u, dt) -> tuple of N floats
     ///
     /// One step over a period of dt seconds (irregular sampling), otherwise
     /// as step(). dt must be finite and > 0 (and within dt_ratio_max of the
     /// nominal dt, if set).
-    fn step_dt(
-        slf: &Bound<'_, Self>,
-        theta: &Bound<'_, PyAny>,
-        dtheta: &Bound<'_, PyAny>,
-        u: &Bound<'_, PyAny>,
+    fn step_dt<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
         dt: f64,
-    ) -> NdoResult<Pair> {
-        let th = vector(theta, "theta")?;
-        let w = vector(dtheta, "dtheta")?;
-        let u = vector(u, "u")?;
-        let d = write(slf)?.inner.step_dt(th, w, u, dt)?;
-        Ok(pair(d))
+    ) -> NdoResult<Bound<'py, PyTuple>> {
+        self.step_with(py, theta, dtheta, u, Some(dt))
     }
 
-    /// The current estimate d̂, shape (2,), N·m (the input's units).
+    /// The current estimate d̂, shape (N,), N·m (the input's units).
     #[getter]
-    fn estimate<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        Ok(array1(slf.py(), &read(slf)?.inner.estimate()))
+    fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        Ok(with_observer!(&*self.lock()?, o, N => array1(py, &o.estimate())))
     }
 
     /// reset(d0=None)
@@ -309,22 +422,21 @@ impl PyObserver {
     /// Forgets the past: the next step starts over from d0, or from the
     /// initial estimate given at construction. The health record is kept.
     #[pyo3(signature = (d0=None))]
-    fn reset(slf: &Bound<'_, Self>, d0: Option<&Bound<'_, PyAny>>) -> NdoResult<()> {
-        let d0 = optional_vector(d0, "d0")?;
-        let mut this = write(slf)?;
-        match d0 {
-            None => this.inner.reset(),
-            Some(d0) => this.inner.reset_to(d0)?,
-        }
+    fn reset(&self, d0: Option<&Bound<'_, PyAny>>) -> NdoResult<()> {
+        let d0 = d0.filter(|o| !o.is_none());
+        with_observer!(&mut *self.lock()?, o, N => match d0 {
+            None => o.reset(),
+            Some(d) => o.reset_to(vector::<N>(d, "d0")?)?,
+        });
         Ok(())
     }
 
     /// run(theta, dtheta, u, dt=None, u0=None) -> numpy.ndarray
     ///
-    /// Runs the observer over a time-first log and returns d̂ as a (T, 2)
+    /// Runs the observer over a time-first log and returns d̂ as a (T, N)
     /// array, one row per input row.
     ///
-    /// theta (rad), dtheta (rad/s) and u are (T, 2) arrays (or anything that
+    /// theta (rad), dtheta (rad/s) and u are (T, N) arrays (or anything that
     /// converts: lists, float32, either byte order). Row k holds θ_k and θ̇_k
     /// sampled at t_k and the input u_k applied from t_k to t_{k+1}, so row k
     /// of the result is step(theta[k], dtheta[k], u[k−1]): the result is
@@ -348,124 +460,206 @@ impl PyObserver {
     /// large for memory raises MemoryError.
     #[pyo3(signature = (theta, dtheta, u, dt=None, u0=None))]
     fn run<'py>(
-        slf: &Bound<'py, Self>,
+        &self,
+        py: Python<'py>,
         theta: &Bound<'py, PyAny>,
         dtheta: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
         dt: Option<&Bound<'py, PyAny>>,
         u0: Option<&Bound<'py, PyAny>>,
     ) -> NdoResult<Bound<'py, PyArray2<f64>>> {
-        let py = slf.py();
-        let u_before = optional_vector(u0, "u0")?;
-        let theta = rows::<2>(theta, "theta")?;
-        let dtheta = rows::<2>(dtheta, "dtheta")?;
-        let u = rows::<2>(u, "u")?;
-        let n = theta.shape()[0];
-        for (arr, name) in [(&dtheta, "dtheta"), (&u, "u")] {
-            let m = arr.shape()[0];
-            if m != n {
-                return Err(input(name, format!("{name} has {m} rows but theta has {n}")).into());
-            }
-        }
-        let dt = match dt.filter(|o| !o.is_none()) {
-            None => None,
-            Some(obj) => Some(column(obj, "dt", n)?),
-        };
-        let mut out = reserve_rows::<2>(n, "Observer.run")?;
-        let (th, w, uu) = (theta.as_array(), dtheta.as_array(), u.as_array());
-        let dts = dt.as_ref().map(|a| a.as_array());
-        let mut this = write(slf)?;
-        let observer = &mut this.inner;
-        py.detach(|| {
-            observer.run_log(
-                n,
-                u_before,
-                |k| LogRow {
-                    theta: Vector2::new(th[(k, 0)], th[(k, 1)]),
-                    dtheta: Vector2::new(w[(k, 0)], w[(k, 1)]),
-                    u: Vector2::new(uu[(k, 0)], uu[(k, 1)]),
-                    dt: dts.as_ref().map(|d| d[k]),
-                },
-                |_, d| out.extend_from_slice(d.as_slice()),
-            )
-        })?;
-        drop(this);
-        Ok(rows_array::<2>(py, out)?)
+        self.run_dispatch(py, theta, dtheta, u, dt, u0)
     }
 
     /// certificate(dtheta2_max) -> Certificate
     ///
-    /// The paper's guarantee (eqs. 17, 23–29) for this gain while
-    /// |θ̇2| ≤ dtheta2_max (rad/s).
-    fn certificate(slf: &Bound<'_, Self>, dtheta2_max: f64) -> NdoResult<PyCertificate> {
-        let this = read(slf)?;
-        let inner = Certificate::new(this.inner.arm(), this.c, dtheta2_max)?;
-        Ok(PyCertificate { inner })
+    /// The paper's guarantee (eqs. 17, 23–29) for this observer's gain while
+    /// |θ̇2| ≤ dtheta2_max (rad/s); as ndo.certificate(arm, c, dtheta2_max).
+    fn certificate(&self, dtheta2_max: f64) -> NdoResult<crate::certificate::PyCertificate> {
+        let arm = self.lock()?.arm();
+        match (arm, &self.gain) {
+            (crate::dispatch::AnyArm::TwoLink(a), GainSpec::Scale(c)) => {
+                Ok(ndo_core::Certificate::new(&a, *c, dtheta2_max)?.into())
+            }
+            #[allow(unreachable_patterns)]
+            _ => Err(parameter(
+                "gain",
+                "the paper's certificate is for a two-link arm with the paper's gain shape"
+                    .to_owned(),
+            )
+            .into()),
+        }
     }
 
-    /// The gain c.
+    /// The gain c (None when the observer was given a whole matrix Y).
     #[getter]
-    fn c(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(read(slf)?.c)
+    pub fn c(&self) -> Option<f64> {
+        match self.gain {
+            GainSpec::Scale(c) => Some(c),
+            GainSpec::Matrix(_) => None,
+        }
+    }
+
+    /// The gain matrix Y, shape (N, N).
+    #[getter]
+    fn gain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(with_observer!(&*self.lock()?, o, N => matrix(py, o.gain().matrix())))
     }
 
     /// The nominal sample time, s.
     #[getter]
-    fn dt(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(read(slf)?.inner.sample_time())
+    fn dt(&self) -> PyResult<f64> {
+        Ok(with_observer!(&*self.lock()?, o, N => o.sample_time()))
     }
 
     /// The discretization: "foh", "zoh", "rk4" or "euler".
     #[getter]
-    fn method(slf: &Bound<'_, Self>) -> PyResult<&'static str> {
-        Ok(read(slf)?.inner.method().name())
+    fn method(&self) -> PyResult<&'static str> {
+        Ok(with_observer!(&*self.lock()?, o, N => o.method().name()))
     }
 
     /// The arm model.
     #[getter]
-    fn arm(slf: &Bound<'_, Self>) -> PyResult<PyTwoLinkArm> {
-        Ok(PyTwoLinkArm {
-            inner: *read(slf)?.inner.arm(),
-        })
+    fn arm<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let arm = self.lock()?.arm();
+        arm_object(py, arm)
     }
 
     /// The method's largest stable sample time at this gain, s; None for foh
     /// and zoh, which are stable for every dt.
     #[getter]
-    fn max_stable_dt(slf: &Bound<'_, Self>) -> PyResult<Option<f64>> {
-        Ok(read(slf)?.inner.max_stable_sample_time())
+    fn max_stable_dt(&self) -> PyResult<Option<f64>> {
+        Ok(with_observer!(&*self.lock()?, o, N => o.max_stable_sample_time()))
     }
 
     /// Largest |λ(L(θ))| over the arm's configurations, 1/s: the observer's
     /// fastest mode. λ·dt says how hard the sample time pushes the
     /// discretization (about 4 at the paper's c = 50 and 1 kHz).
     #[getter]
-    fn max_error_gain_eigenvalue(slf: &Bound<'_, Self>) -> PyResult<f64> {
-        Ok(read(slf)?.inner.max_error_gain_eigenvalue())
+    fn max_error_gain_eigenvalue(&self) -> PyResult<f64> {
+        Ok(with_observer!(&*self.lock()?, o, N => o.max_error_gain_eigenvalue()))
     }
 
-    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
-        let py = slf.py();
-        let this = read(slf)?;
-        let arm = PyTwoLinkArm {
-            inner: *this.inner.arm(),
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let inner = self.snapshot()?;
+        let arm = arm_object(py, inner.arm())?.repr()?.to_string();
+        let gain = match &self.gain {
+            GainSpec::Scale(c) => format!("c={}", py_repr(py, *c)),
+            GainSpec::Matrix(_) => "gain=...".to_owned(),
         };
-        Ok(format!(
-            "Observer(arm={}, c={}, dt={}, method={})",
-            arm.repr(py),
-            py_repr(py, this.c),
-            py_repr(py, this.inner.sample_time()),
-            py_repr(py, this.inner.method().name())
-        ))
+        Ok(with_observer!(&inner, o, N => format!(
+            "Observer(arm={arm}, {gain}, dt={}, method={})",
+            py_repr(py, o.sample_time()),
+            py_repr(py, o.method().name())
+        )))
     }
 }
 
 impl PyObserver {
-    fn on_fault_name(&self) -> &'static str {
-        match self.inner.guard().policy {
-            FaultPolicy::Reject => "raise",
-            FaultPolicy::Hold => "hold",
-        }
+    fn step_with<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: Option<f64>,
+    ) -> NdoResult<Bound<'py, PyTuple>> {
+        // The conversions run under the lock: a value's __float__ that calls
+        // back into this observer, or another thread meanwhile, gets
+        // ConcurrentUseError instead of a half-made step.
+        with_observer!(&mut *self.lock()?, o, N => {
+            let th = vector::<N>(theta, "theta")?;
+            let w = vector::<N>(dtheta, "dtheta")?;
+            let u = vector::<N>(u, "u")?;
+            let d = match dt {
+                None => o.step(th, w, u)?,
+                Some(h) => o.step_dt(th, w, u, h)?,
+            };
+            Ok(PyTuple::new(py, d.iter())?)
+        })
+    }
+
+    fn run_dispatch<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        dt: Option<&Bound<'py, PyAny>>,
+        u0: Option<&Bound<'py, PyAny>>,
+    ) -> NdoResult<Bound<'py, PyArray2<f64>>> {
+        let mut guard = self.lock()?;
+        with_observer!(&mut *guard, o, N => {
+            let u_before = optional_vector::<N>(u0, "u0")?;
+            let theta = rows::<N>(theta, "theta")?;
+            let dtheta = rows::<N>(dtheta, "dtheta")?;
+            let u = rows::<N>(u, "u")?;
+            let n = theta.shape()[0];
+            for (arr, name) in [(&dtheta, "dtheta"), (&u, "u")] {
+                let m = arr.shape()[0];
+                if m != n {
+                    return Err(input(name, format!("{name} has {m} rows but theta has {n}")).into());
+                }
+            }
+            let dt = match dt.filter(|o| !o.is_none()) {
+                None => None,
+                Some(obj) => Some(column(obj, "dt", n)?),
+            };
+            let mut out = reserve_rows::<N>(n, "Observer.run")?;
+            let (th, w, uu) = (theta.as_array(), dtheta.as_array(), u.as_array());
+            let dts = dt.as_ref().map(|a| a.as_array());
+            let row = |k: usize| LogRow {
+                theta: SVector::<f64, N>::from_fn(|i, _| th[(k, i)]),
+                dtheta: SVector::<f64, N>::from_fn(|i, _| w[(k, i)]),
+                u: SVector::<f64, N>::from_fn(|i, _| uu[(k, i)]),
+                dt: dts.as_ref().map(|d| d[k]),
+            };
+            py.detach(|| o.run_log(n, u_before, row, |_, d| out.extend_from_slice(d.as_slice())))?;
+            Ok(rows_array::<N>(py, out)?)
+        })
+    }
+}
+
+/// What a Python caller gave for an observer, to be converted for its
+/// arm's joint count.
+pub struct ChenSettings<'a, 'py> {
+    pub gain: &'a GainSpec,
+    pub dt: f64,
+    pub method: Method,
+    pub d0: Option<&'a Bound<'py, PyAny>>,
+    pub dtheta_max: Option<&'a Bound<'py, PyAny>>,
+    pub u_max: Option<&'a Bound<'py, PyAny>>,
+    pub dt_ratio_max: Option<f64>,
+    pub certified_dtheta2_max: Option<f64>,
+    pub saturation: Option<&'a Bound<'py, PyAny>>,
+    pub policy: FaultPolicy,
+}
+
+impl ChenSettings<'_, '_> {
+    /// Chen's observer on `arm` with these settings; `two_link` selects the
+    /// paper's gain shape for a scalar c.
+    pub fn build<A: ndo_core::Arm<f64, N>, const N: usize>(
+        &self,
+        arm: A,
+        two_link: bool,
+    ) -> NdoResult<ChenObserver<f64, A, N>> {
+        let guard = Guard {
+            dtheta_max: optional_vector::<N>(self.dtheta_max, "dtheta_max")?,
+            u_max: optional_vector::<N>(self.u_max, "u_max")?,
+            dt_ratio_max: self.dt_ratio_max,
+            certified_dtheta_max: self.certified_dtheta2_max.map(|w| {
+                let mut v = SVector::<f64, N>::repeat(f64::INFINITY);
+                v[N - 1] = w;
+                v
+            }),
+            saturation: optional_vector::<N>(self.saturation, "saturation")?,
+            policy: self.policy,
+        };
+        let d0 = optional_vector::<N>(self.d0, "d0")?.unwrap_or_else(SVector::zeros);
+        let y = gain_of::<N>(self.gain, two_link)?;
+        Ok(ChenObserver::new(arm, y, self.dt, self.method)?
+            .with_initial_estimate(d0)?
+            .with_guard(guard)?)
     }
 }
 
@@ -477,154 +671,4 @@ pub fn _rebuild_observer<'py>(
     kwargs: &Bound<'py, PyDict>,
 ) -> PyResult<Bound<'py, PyAny>> {
     cls.call(args, Some(kwargs))
-}
-
-/// What an observer has seen since it was built or since reset_health():
-/// accepted, rejected, held, uncertified and saturated samples (counters
-/// saturate at 2**64 − 1), the largest λ(L)·dt over the accepted updates and
-/// the last rejection's message.
-#[pyclass(name = "Health", module = "ndo._ndo", frozen)]
-#[derive(Clone, Copy)]
-pub struct PyHealth {
-    inner: Health<f64>,
-}
-
-#[pymethods]
-impl PyHealth {
-    /// Samples accepted.
-    #[getter]
-    fn accepted(&self) -> u64 {
-        self.inner.accepted
-    }
-    /// Samples rejected (raised or held).
-    #[getter]
-    fn rejected(&self) -> u64 {
-        self.inner.rejected
-    }
-    /// Rejected samples that were held (on_fault="hold").
-    #[getter]
-    fn held(&self) -> u64 {
-        self.inner.held
-    }
-    /// Accepted samples beyond the certified |θ̇2|.
-    #[getter]
-    fn uncertified(&self) -> u64 {
-        self.inner.uncertified
-    }
-    /// Accepted samples whose estimate was clamped.
-    #[getter]
-    fn saturated(&self) -> u64 {
-        self.inner.saturated
-    }
-    /// The largest λ(L(θ))·dt over the accepted updates.
-    #[getter]
-    fn max_lambda_h(&self) -> f64 {
-        self.inner.max_lambda_h
-    }
-    /// The last rejection's message, or None.
-    #[getter]
-    fn last_fault(&self) -> Option<String> {
-        self.inner.last_fault.map(|e| e.to_string())
-    }
-
-    fn __repr__(&self, py: Python<'_>) -> String {
-        let h = &self.inner;
-        format!(
-            "Health(accepted={}, rejected={}, held={}, uncertified={}, saturated={}, \
-             max_lambda_h={}, last_fault={})",
-            h.accepted,
-            h.rejected,
-            h.held,
-            h.uncertified,
-            h.saturated,
-            py_repr(py, h.max_lambda_h),
-            py_repr(py, h.last_fault.map(|e| e.to_string()))
-        )
-    }
-}
-
-/// What the paper's Lyapunov analysis guarantees (eqs. 17, 23–29) for the
-/// observer with Y = c [[1, 0], [1, 1]] while |θ̇2| ≤ dtheta2_max, for a
-/// constant disturbance: V = eᵀ J̄(θ) e decays at least at rate q1/q2 when
-/// c > |x| θ̇2m (17), and ‖e(t)‖ ≤ √(q2/q3) ‖e(0)‖ exp(−q1 t / (2 q2)).
-#[pyclass(name = "Certificate", module = "ndo._ndo", frozen)]
-#[derive(Clone, Copy)]
-pub struct PyCertificate {
-    pub inner: Certificate<f64>,
-}
-
-#[pymethods]
-impl PyCertificate {
-    /// The gain examined.
-    #[getter]
-    fn c(&self) -> f64 {
-        self.inner.c
-    }
-    /// The velocity bound θ̇2m, rad/s.
-    #[getter]
-    fn dtheta2_max(&self) -> f64 {
-        self.inner.dtheta2_max
-    }
-    /// |x| θ̇2m: c must exceed it (17).
-    #[getter]
-    fn c_min(&self) -> f64 {
-        self.inner.c_min
-    }
-    /// q1 = c − |x| θ̇2m (27).
-    #[getter]
-    fn q1(&self) -> f64 {
-        self.inner.q1
-    }
-    /// q2 = max λmax(J̄).
-    #[getter]
-    fn q2(&self) -> f64 {
-        self.inner.q2
-    }
-    /// q3 = min λmin(J̄).
-    #[getter]
-    fn q3(&self) -> f64 {
-        self.inner.q3
-    }
-    /// Guaranteed decay rate of V, q1/q2 (29), 1/s; 0 if not certified.
-    #[getter]
-    fn rate(&self) -> f64 {
-        self.inner.lyapunov_rate()
-    }
-    /// Guaranteed decay rate of ‖e‖, q1/(2 q2), 1/s; 0 if not certified.
-    #[getter]
-    fn error_rate(&self) -> f64 {
-        self.inner.error_rate()
-    }
-    /// √(q2/q3), the transient factor of the ‖e‖ bound.
-    #[getter]
-    fn error_overshoot(&self) -> f64 {
-        self.inner.error_overshoot()
-    }
-    /// Whether c > |x| θ̇2m.
-    #[getter]
-    fn holds(&self) -> bool {
-        self.inner.holds
-    }
-    /// error_bound(e0, t) -> float
-    ///
-    /// The bound on ‖e(t)‖ at t seconds after a start at ‖e(0)‖ = e0; inf
-    /// if not certified.
-    fn error_bound(&self, e0: f64, t: f64) -> f64 {
-        self.inner.error_bound(e0, t)
-    }
-
-    fn __repr__(&self, py: Python<'_>) -> String {
-        let c = &self.inner;
-        format!(
-            "Certificate(c={}, dtheta2_max={}, c_min={}, q1={}, q2={}, q3={}, rate={}, holds={})",
-            py_repr(py, c.c),
-            py_repr(py, c.dtheta2_max),
-            py_repr(py, c.c_min),
-            py_repr(py, c.q1),
-            py_repr(py, c.q2),
-            py_repr(py, c.q3),
-            py_repr(py, c.lyapunov_rate()),
-            py_repr(py, c.holds)
-        )
-    }
 }

@@ -309,10 +309,12 @@ pub fn simulate(
                 )
                 .into());
             }
-            let o = o
-                .try_borrow()
-                .map_err(|_| crate::errors::in_use("Observer"))?;
-            (o.inner.clone(), o.c)
+            let o = o.get();
+            #[allow(irrefutable_let_patterns)] // until more arms than the two-link one
+            let crate::dispatch::AnyObserver::TwoLink(inner) = o.snapshot()? else {
+                return Err(parameter("observer", "simulate runs two-link arms".to_owned()).into());
+            };
+            (inner, o.c().unwrap_or(f64::NAN))
         }
         None => {
             let c = c.unwrap_or(50.0);

@@ -79,6 +79,30 @@ impl<T: Scalar, const N: usize> Gain<T, N> {
         Ok(Self { y, y_inv })
     }
 
+    /// Y = c·I: the default for arms other than the paper's two-link one,
+    /// which decouples the joints' estimates (each joint's velocity noise
+    /// enters only its own estimate).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for `c` not finite and > 0, or so small
+    /// that 1/c is not finite.
+    pub fn scaled_identity(c: T) -> Result<Self, Error> {
+        let c = require_positive("c", c)?;
+        let inv = T::one() / c;
+        if !inv.is_finite() {
+            return Err(Error::InvalidParameter {
+                name: "c",
+                index: None,
+                value: c.to_f64(),
+                requirement: "must be large enough that 1/c is finite",
+            });
+        }
+        Ok(Self {
+            y: SMatrix::identity() * c,
+            y_inv: SMatrix::identity() * inv,
+        })
+    }
+
     /// Y.
     pub fn matrix(&self) -> &SMatrix<T, N, N> {
         &self.y
