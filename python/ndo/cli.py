@@ -497,7 +497,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--arm", metavar="ARM.toml", help="plant and model arm (default: the default arm)"
     )
     p.add_argument("--duration", type=_positive, default=8.0, help="s (default 8)")
-    p.add_argument("--dt", type=_positive, default=None, help=f"sample time, s (default {ndo.DEFAULT_DT:g})")
+    p.add_argument(
+        "--dt", type=_positive, default=None, help=f"sample time, s (default {ndo.DEFAULT_DT:g})"
+    )
     p.add_argument(
         "--plant-dt", type=_positive, default=1e-4, help="RK4 plant step, s (default 1e-4)"
     )
