@@ -32,8 +32,10 @@
 //! ```
 //!
 //! The pieces:
-//! - the model: the [`Arm`] trait (M, g, C q̇, Cᵀ q̇, inertia bounds) and the
-//!   paper's [`TwoLinkArm`] (eqs. 15, 20, 21);
+//! - the model: the [`Arm`] trait (M, g, C q̇, Cᵀ q̇, inertia bounds), the
+//!   paper's [`TwoLinkArm`] (eqs. 15, 20, 21), and the [`SerialArm`] of N
+//!   revolute or prismatic joints with URDF's frames ([`Joint`], [`Body`],
+//!   [`Transform`]) or a Denavit–Hartenberg table ([`DhRow`]);
 //! - the observers: the [`DisturbanceObserver`] interface, the [`Observer`]
 //!   that runs any [`Design`] under a [`Guard`] with a [`Health`] record, and
 //!   Chen's observer ([`Chen`], eqs. 9–19) with four discretizations
@@ -60,7 +62,10 @@ pub use error::{Error, Num};
 pub use filter::{
     Butterworth2, Filter, FilteredDifference, Identity, LowPass, LowPass1, LowPassSpec,
 };
-pub use model::{Arm, InertiaBounds};
+pub use model::{
+    Arm, Body, DhConvention, DhRow, InertiaBounds, Joint, JointKind, JointLimits, SerialArm,
+    Transform,
+};
 pub use observer::{
     BasicObserver, Chen, ChenObserver, ChenSample, ChenState, Design, DesignState,
     DisturbanceObserver, FaultPolicy, Gain, Guard, Health, LogRow, Method, Observer, ObserverState,

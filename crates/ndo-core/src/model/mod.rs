@@ -1,5 +1,8 @@
-//! Arm models: the trait the observers are written against.
+//! Arm models: the trait the observers are written against, and the
+//! serial-chain arm.
 
 mod arm;
+mod serial;
 
 pub use arm::{Arm, InertiaBounds};
+pub use serial::{Body, DhConvention, DhRow, Joint, JointKind, JointLimits, SerialArm, Transform};

@@ -1,6 +1,9 @@
 //! Numerical building blocks, internal to the crate: small-matrix
-//! exponentials and spectra, and bracketing.
+//! exponentials and spectra, Cholesky factors, bracketing and the Halton
+//! sequence.
 
 pub(crate) mod bisect;
+pub(crate) mod cholesky;
+pub(crate) mod halton;
 pub(crate) mod matrix_exp;
 pub(crate) mod symmetric_eigen;

@@ -137,8 +137,8 @@ impl Method {
                 // bisect. RK4's region reaches |z| ≈ 2.83 at most.
                 let dir = -lambda / modulus;
                 let grows = |r: T| self.amplification(dir * r) > T::one();
-                let (lo, hi) = march(T::of(0.05), T::of(4.0), &grows).ok()?;
-                Some(last_stable(lo, hi, 60, &grows) / modulus)
+                let (lo, hi) = march(T::of(0.05), T::of(4.0), grows).ok()?;
+                Some(last_stable(lo, hi, 60, grows) / modulus)
             }
         }
     }
@@ -172,8 +172,8 @@ impl Method {
             return None;
         }
         let grows = |h: T| spectral_radius(&self.propagator(&(l * -h))) >= T::one();
-        match march(T::of(0.05) / rho, T::of(4.0) / rho, &grows) {
-            Ok((lo, hi)) => Some(last_stable(lo, hi, 50, &grows)),
+        match march(T::of(0.05) / rho, T::of(4.0) / rho, grows) {
+            Ok((lo, hi)) => Some(last_stable(lo, hi, 50, grows)),
             Err(lo) => Some(lo),
         }
     }

@@ -1,0 +1,23 @@
+//! Serial-chain arms with URDF's frames: any number of revolute or
+//! prismatic joints about any axes, their dynamics by the recursive
+//! Newton–Euler and composite-rigid-body algorithms, and Denavit–Hartenberg
+//! tables (docs/theory.md §9).
+
+mod body;
+mod bounds;
+mod chain;
+mod crba;
+mod dh;
+mod joint;
+mod limits;
+mod momentum;
+mod rnea;
+mod spatial;
+mod transform;
+
+pub use body::Body;
+pub use chain::SerialArm;
+pub use dh::{DhConvention, DhRow};
+pub use joint::{Joint, JointKind};
+pub use limits::JointLimits;
+pub use transform::Transform;

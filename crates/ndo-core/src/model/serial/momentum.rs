@@ -1,0 +1,70 @@
+//! Cᵀ(q, q̇) q̇ = ∂T/∂q by an O(N) recursion on the subtree momenta.
+
+use nalgebra::SVector;
+
+use super::SerialArm;
+use super::spatial::{Force, Motion};
+use crate::Scalar;
+
+impl<T: Scalar, const N: usize> SerialArm<T, N> {
+    /// Cᵀ(q, q̇) q̇, with C from the Christoffel symbols, as the gradient of
+    /// the kinetic energy T = ½ q̇ᵀ M(q) q̇:
+    ///
+    /// ```text
+    /// Cᵀ q̇ = ∂T/∂q
+    /// ```
+    ///
+    /// (Lagrange: d/dt(M q̇) = Ṁ q̇ + M q̈ = τ + d + ∂T/∂q − g, and
+    /// Ṁ = C + Cᵀ turns M q̈ + C q̇ + g = τ + d into the same with Cᵀ q̇.)
+    ///
+    /// **Derivation.** In fixed (spatial) coordinates, T = ½ Σ_j v_j · I_j v_j
+    /// plus the armature's ½ Σ a_i q̇_i², which does not depend on q.
+    /// Changing q_i moves bodies j ≥ i rigidly along the screw S_i, which
+    /// turns everything fixed to them, S_k (k ≥ i) included:
+    ///
+    /// ```text
+    /// ∂S_k/∂q_i = S_i × S_k,   ∂v_j/∂q_i = S_i × (v_j − v_i),   ∂I_j/∂q_i = S_i ×* I_j − I_j S_i×
+    /// ```
+    ///
+    /// (v_j − v_{i−1} = Σ_{i≤k≤j} S_k q̇_k and S_i × S_i = 0). With
+    /// m · (s ×* f) = −(s × m) · f, the inertia term gives −(S_i × v_j) · I_j v_j,
+    /// which cancels the v_j part of the velocity term, leaving
+    ///
+    /// ```text
+    /// ∂T/∂q_i = Σ_{j≥i} (I_j v_j) · (v_i × S_i) = (v_i × S_i) · H_i,    H_i = Σ_{j≥i} I_j v_j
+    /// ```
+    ///
+    /// where v_i × S_i = Ṡ_i and H_i is the momentum of the subtree at joint
+    /// i. So one forward pass (v_i, the body momenta I_i v_i) and one backward
+    /// pass (H_i = I_i v_i + H_{i+1}, shifted to p_i like a force) give all N
+    /// components, without forming M or C.
+    #[inline(always)]
+    pub(super) fn kinetic_energy_gradient(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+    ) -> SVector<T, N> {
+        let frames = self.frames(q);
+        let mut momenta = [Force::zero(); N];
+        let mut rates = [Motion::zero(); N];
+        let mut v = Motion::zero();
+        let mut previous = frames[0].position;
+        for (i, frame) in frames.iter().enumerate() {
+            let s = self.subspace(i, &frame.axis);
+            v = v.shift(&(frame.position - previous)) + s * dq[i];
+            previous = frame.position;
+            rates[i] = v.cross(&s);
+            momenta[i] = self.inertias[i].rotated(&frame.rotation).apply(&v);
+        }
+        let mut out = SVector::zeros();
+        let mut subtree = Force::zero();
+        let mut next = frames[N - 1].position;
+        for i in (0..N).rev() {
+            let p = frames[i].position;
+            subtree = subtree.shift(&(p - next)) + momenta[i];
+            next = p;
+            out[i] = rates[i].dot(&subtree);
+        }
+        out
+    }
+}

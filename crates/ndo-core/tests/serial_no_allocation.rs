@@ -1,0 +1,104 @@
+//! The serial chain allocates nothing: every method, 1e5 calls each, counted
+//! by a per-thread counting allocator installed for this test binary alone.
+
+#[path = "common/panda.rs"]
+mod panda;
+
+use ndo_core::nalgebra::{SMatrix, SVector};
+use ndo_core::{Arm, ChenObserver, Gain, Scalar, SerialArm};
+
+#[global_allocator]
+static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
+
+/// Allocations made by `f` on this thread.
+fn allocations_in(f: impl FnOnce()) -> u64 {
+    ndo_alloc_count::allocations_in(f).1
+}
+
+/// 1e5 calls per method in an optimized build; an unoptimized one (plain
+/// `cargo test`) runs nalgebra some 100 times slower, and allocation does not
+/// depend on the count, so it makes fewer.
+const CALLS: usize = if cfg!(debug_assertions) {
+    2_000
+} else {
+    100_000
+};
+
+/// A state that changes with k.
+fn state<T: Scalar>(k: usize) -> (SVector<T, 7>, SVector<T, 7>) {
+    let t = k as f64 * 1e-3;
+    (
+        SVector::from_fn(|i, _| T::of((t + i as f64).sin() - 1.0)),
+        SVector::from_fn(|i, _| T::of((2.0 * t + i as f64).cos())),
+    )
+}
+
+/// A method under test, on (q, q̇), reduced to one number.
+type Method<'a, T> = &'a dyn Fn(&SVector<T, 7>, &SVector<T, 7>) -> T;
+
+fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
+    let mut sink = T::zero();
+    let methods: [(&str, Method<T>); 11] = [
+        ("inertia", &|q, _| arm.inertia(q)[(0, 0)]),
+        ("inertia_and_inverse", &|q, _| {
+            arm.inertia_and_inverse(q)
+                .map_or(T::zero(), |(_, inv)| inv[(6, 6)])
+        }),
+        ("bias", &|q, dq| arm.bias(q, dq)[0]),
+        ("gravity", &|q, _| Arm::gravity(arm, q)[1]),
+        ("coriolis_torque", &|q, dq| arm.coriolis_torque(q, dq)[2]),
+        ("coriolis_transpose_torque", &|q, dq| {
+            arm.coriolis_transpose_torque(q, dq)[3]
+        }),
+        ("inverse_dynamics", &|q, dq| {
+            arm.inverse_dynamics(q, dq, dq)[4]
+        }),
+        ("forward_dynamics", &|q, dq| {
+            arm.forward_dynamics(q, dq, dq, q)
+                .map_or(T::zero(), |a| a[5])
+        }),
+        ("body_pose", &|q, _| {
+            arm.body_pose(q, 3)
+                .map_or(T::zero(), |p| p.translation()[0])
+        }),
+        ("tip_pose", &|q, _| arm.tip_pose(q).translation()[2]),
+        ("inertia_bounds", &|_, _| arm.inertia_bounds().lower),
+    ];
+    for (name, method) in methods {
+        let n = allocations_in(|| {
+            for k in 0..CALLS {
+                let (q, dq) = state::<T>(k);
+                sink += method(&q, &dq);
+            }
+            // Nor do non-finite inputs.
+            let nan = SVector::repeat(T::zero() / T::zero());
+            std::hint::black_box(method(&nan, &nan));
+        });
+        assert_eq!(n, 0, "{precision} {name}: {n} allocations in {CALLS} calls");
+    }
+    assert!(sink.is_finite());
+}
+
+#[test]
+fn serial_arm_methods_do_not_allocate() {
+    // The counter sees allocations at all.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8]))) > 0);
+    check_every_method(&panda::panda::<f64>(), "f64");
+    check_every_method(&panda::panda::<f32>(), "f32");
+}
+
+#[test]
+fn an_observer_on_the_chain_does_not_allocate() {
+    let arm = panda::panda::<f64>();
+    let gain = Gain::new(SMatrix::<f64, 7, 7>::identity() * 100.0).unwrap();
+    let mut obs = ChenObserver::new(arm, gain, 1e-3, ndo_core::Method::Foh).unwrap();
+    let mut sink = 0.0;
+    let n = allocations_in(|| {
+        for k in 0..CALLS {
+            let (q, dq) = state::<f64>(k);
+            sink += obs.step(q, dq, dq).unwrap()[0];
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in {CALLS} observer steps");
+    assert!(sink.is_finite());
+}
