@@ -2,11 +2,12 @@
 
 Conventions shared by every function here:
 
-* d is the disturbance that acts on the arm, in J(θ) θ̈ + G(θ, θ̇) = T + d.
-  Friction opposes motion, so it is negative when θ̇ > 0.
-* A "pair" argument is any length-2 sequence of floats (tuple, list) or a
-  1-D float64 numpy array. Tuples are the fastest.
-* Arrays are time-first: shape (N, 2), row k at t_k.
+* d is the disturbance that acts on the arm, in M(q) q̈ + C(q, q̇) q̇ + g(q)
+  = τ + d (the paper's J(θ) θ̈ + G(θ, θ̇) = T + d). Friction opposes motion,
+  so it is negative when θ̇ > 0.
+* A per-joint argument is any length-n sequence of floats (tuple, list) or a
+  1-D float64 numpy array, n the arm's joint count. Tuples are the fastest.
+* Arrays are time-first: shape (T, n), row k at t_k.
 * Bad values raise subclasses of NdoError (a ValueError) whose message names
   the argument and its value; an observer that raised is unchanged.
 """
@@ -28,11 +29,14 @@ FILTER_KINDS: Final[list[str]]
 DEFAULT_C: Final[float]
 #: The default sample time, s.
 DEFAULT_DT: Final[float]
+#: The most joints an arm may have.
+MAX_JOINTS: Final[int]
 __all__ = [
     "DEFAULT_C",
     "DEFAULT_DT",
     "FAULT_POLICIES",
     "FILTER_KINDS",
+    "MAX_JOINTS",
     "METHODS",
     "Certificate",
     "ConcurrentUseError",
@@ -44,6 +48,7 @@ __all__ = [
     "Observer",
     "ParameterError",
     "RevisedFriction",
+    "SerialArm",
     "SimResult",
     "SimulationError",
     "Sine",
@@ -53,7 +58,7 @@ __all__ = [
     "VelocityFilter",
     "__version__",
     "_heap_allocations",
-    "_rebuild_observer",
+    "_rebuild",
     "certificate",
     "design_gain",
     "estimate_error",
@@ -65,6 +70,9 @@ __all__ = [
 ]
 
 _Pair: TypeAlias = Sequence[float] | npt.NDArray[np.float64]
+_Joints: TypeAlias = Sequence[float] | npt.NDArray[np.float64]
+_Array: TypeAlias = npt.ArrayLike
+_Arm: TypeAlias = TwoLinkArm | SerialArm
 _Method: TypeAlias = Literal["foh", "zoh", "rk4", "euler"]
 _Vector: TypeAlias = npt.NDArray[np.float64]
 _Matrix: TypeAlias = npt.NDArray[np.float64]
@@ -148,8 +156,20 @@ class TwoLinkArm:
     def g1(self) -> float: ...
     @property
     def g2(self) -> float: ...
+    @property
+    def dof(self) -> int:
+        """The number of joints, 2."""
+    @property
+    def inertia_bounds(self) -> tuple[float, float]:
+        """Bounds on J(θ)'s eigenvalues over every θ."""
     def inertia(self, theta: _Pair) -> _Matrix:
         """J(θ), shape (2, 2)."""
+    def gravity_torque(self, theta: _Pair) -> _Vector:
+        """The gravity torques g(θ), shape (2,)."""
+    def coriolis_torque(self, theta: _Pair, dtheta: _Pair) -> _Vector:
+        """C(θ, θ̇) θ̇, shape (2,)."""
+    def coriolis_transpose_torque(self, theta: _Pair, dtheta: _Pair) -> _Vector:
+        """Cᵀ(θ, θ̇) θ̇, shape (2,)."""
     def inertia_bar(self, theta: _Pair) -> _Matrix:
         """J̄(θ) of eq. (21), with J = [[1, 1], [0, 1]] J̄ [[1, 0], [1, 1]]."""
     def bias(self, theta: _Pair, dtheta: _Pair) -> _Vector:
@@ -163,20 +183,112 @@ class TwoLinkArm:
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
+class SerialArm:
+    """A serial chain of 1 to MAX_JOINTS revolute or prismatic joints with
+    URDF's joint frames: joint i sits at xyz[i] turned by rpy[i] in body
+    i−1's frame and moves body i about or along axis[i]. mass is (n,), com
+    and axis (n, 3), inertia (n, 3, 3) or (n, 6) rows of ixx, ixy, ixz, iyy,
+    iyz, izz about the centre of mass. ParameterError names the argument and
+    joint of a bad value (an inertia that breaks the triangle inequality, a
+    joint that moves nothing).
+    """
+
+    def __new__(
+        cls,
+        axis: _Array,
+        xyz: _Array,
+        rpy: _Array,
+        mass: _Array,
+        com: _Array | None = None,
+        inertia: _Array | None = None,
+        *,
+        joint_type: Sequence[Literal["revolute", "continuous", "prismatic"]] | None = None,
+        gravity: _Array | None = None,
+        armature: _Array | None = None,
+        lower: _Array | None = None,
+        upper: _Array | None = None,
+        velocity: _Array | None = None,
+        effort: _Array | None = None,
+    ) -> Self: ...
+    @classmethod
+    def from_dh(
+        cls,
+        a: _Array,
+        alpha: _Array,
+        d: _Array,
+        theta: _Array,
+        mass: _Array,
+        com: _Array | None = None,
+        inertia: _Array | None = None,
+        *,
+        convention: Literal["modified", "standard"] = "modified",
+        joint_type: Sequence[Literal["revolute", "continuous", "prismatic"]] | None = None,
+        gravity: _Array | None = None,
+        armature: _Array | None = None,
+        lower: _Array | None = None,
+        upper: _Array | None = None,
+        velocity: _Array | None = None,
+        effort: _Array | None = None,
+    ) -> SerialArm:
+        """A chain from a Denavit–Hartenberg table (a, alpha, d, theta per joint)."""
+    @property
+    def dof(self) -> int:
+        """The number of joints n."""
+    @property
+    def joint_type(self) -> list[str]: ...
+    @property
+    def mass(self) -> _Vector: ...
+    @property
+    def com(self) -> _Matrix: ...
+    @property
+    def body_inertia(self) -> npt.NDArray[np.float64]:
+        """(n, 3, 3) inertias about the centres of mass."""
+    @property
+    def gravity(self) -> _Vector:
+        """Gravity in the base frame, m/s², (3,)."""
+    @property
+    def armature(self) -> _Vector: ...
+    @property
+    def limits(self) -> _Matrix:
+        """(n, 4): lower, upper, velocity, effort per joint."""
+    @property
+    def inertia_bounds(self) -> tuple[float, float]:
+        """Bounds on M(q)'s eigenvalues over the position limits."""
+    def inertia(self, theta: _Joints) -> _Matrix:
+        """M(q), shape (n, n)."""
+    def gravity_torque(self, theta: _Joints) -> _Vector:
+        """g(q), shape (n,)."""
+    def coriolis_torque(self, theta: _Joints, dtheta: _Joints) -> _Vector:
+        """C(q, q̇) q̇, shape (n,)."""
+    def coriolis_transpose_torque(self, theta: _Joints, dtheta: _Joints) -> _Vector:
+        """Cᵀ(q, q̇) q̇, shape (n,)."""
+    def bias(self, theta: _Joints, dtheta: _Joints) -> _Vector:
+        """G = C(q, q̇) q̇ + g(q), shape (n,)."""
+    def forward_dynamics(
+        self, theta: _Joints, dtheta: _Joints, u: _Joints, d: _Joints | None = None
+    ) -> _Vector:
+        """q̈ = M(q)⁻¹ (u + d − G), shape (n,)."""
+    def inverse_dynamics(self, theta: _Joints, dtheta: _Joints, ddtheta: _Joints) -> _Vector:
+        """τ = M q̈ + C q̇ + g by Newton–Euler, shape (n,)."""
+    def body_pose(self, theta: _Joints, body: int) -> _Matrix:
+        """Body `body`'s frame in the base frame at q, 4×4 homogeneous."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
 class CoulombViscous:
     """Coulomb plus viscous friction per joint, F = z sign(θ̇) + k θ̇ (eq. 30).
 
     Calling it returns the disturbance d = −F.
     """
 
-    def __new__(cls, z: _Pair, k: _Pair) -> Self: ...
+    def __new__(cls, z: _Joints, k: _Joints) -> Self: ...
     @classmethod
     def paper(cls) -> CoulombViscous:
         """The paper's values (31)–(32)."""
     @property
-    def z(self) -> tuple[float, float]: ...
+    def z(self) -> tuple[float, ...]: ...
     @property
-    def k(self) -> tuple[float, float]: ...
+    def k(self) -> tuple[float, ...]: ...
     def __call__(self, dtheta: _Pair) -> _Vector:
         """The friction disturbance d at velocity dtheta, shape (2,)."""
     def __eq__(self, value: object, /) -> bool: ...
@@ -189,14 +301,14 @@ class RevisedFriction:
     within about l rad/s of rest, Coulomb plus viscous beyond.
     """
 
-    def __new__(cls, z: _Pair, k: _Pair, l: float) -> Self: ...
+    def __new__(cls, z: _Joints, k: _Joints, l: float) -> Self: ...
     @classmethod
     def paper(cls) -> RevisedFriction:
         """The paper's simulation friction: (31)–(32) with l = 0.001 rad/s."""
     @property
-    def z(self) -> tuple[float, float]: ...
+    def z(self) -> tuple[float, ...]: ...
     @property
-    def k(self) -> tuple[float, float]: ...
+    def k(self) -> tuple[float, ...]: ...
     @property
     def l(self) -> float: ...  # noqa: E743 (the paper names it l)
     def __call__(self, dtheta: _Pair, held: _Pair | None = None) -> _Vector:
@@ -265,7 +377,7 @@ class Observer:
 
     def __new__(
         cls,
-        arm: TwoLinkArm,
+        arm: _Arm,
         c: float | None = None,
         dt: float | None = None,
         method: _Method = "foh",
@@ -297,7 +409,7 @@ class Observer:
     def __deepcopy__(self, memo: object, /) -> Observer: ...
     def __reduce__(self) -> tuple[object, ...]: ...
     def __setstate__(self, state: object, /) -> None: ...
-    def step(self, theta: _Pair, dtheta: _Pair, u: _Pair) -> tuple[float, float]:
+    def step(self, theta: _Joints, dtheta: _Joints, u: _Joints) -> tuple[float, ...]:
         """One sample: d̂_k = step(θ_k, θ̇_k, u_{k−1}).
 
         theta and dtheta are sampled at t_k; u is the input that acted over
@@ -306,7 +418,9 @@ class Observer:
         ignores u. Raises InputError for a bad or non-finite value, leaving
         the observer unchanged.
         """
-    def step_dt(self, theta: _Pair, dtheta: _Pair, u: _Pair, dt: float) -> tuple[float, float]:
+    def step_dt(
+        self, theta: _Joints, dtheta: _Joints, u: _Joints, dt: float
+    ) -> tuple[float, ...]:
         """step() over a period of length dt, for irregular sampling."""
     @property
     def estimate(self) -> _Vector:
@@ -344,7 +458,7 @@ class Observer:
     @property
     def method(self) -> _Method: ...
     @property
-    def arm(self) -> TwoLinkArm: ...
+    def arm(self) -> _Arm: ...
     @property
     def max_stable_dt(self) -> float | None:
         """The method's largest stable sample time at this gain; None for
@@ -370,16 +484,16 @@ class VelocityFilter:
     def process(self, x: _Pair) -> tuple[float, float]:
         """Filter one sample."""
     def run(self, x: npt.ArrayLike) -> _Matrix:
-        """Filter a time-first (N, 2) array, continuing from the current state."""
+        """Filter a time-first (T, n) array, continuing from the current state."""
     def reset(self) -> None:
         """Forget the past."""
 
-def certificate(arm: TwoLinkArm, c: float, dtheta2_max: float) -> Certificate:
+def certificate(arm: _Arm, c: float, dtheta2_max: float) -> Certificate:
     """The paper's guarantee (eqs. 17, 23–29) for the gain c on a two-link
     arm while |θ̇2| ≤ dtheta2_max (rad/s)."""
 
 def stability_limit(
-    arm: TwoLinkArm, c: float, method: _Method = "foh"
+    arm: _Arm, c: float, method: _Method = "foh"
 ) -> tuple[float | None, float]:
     """(max_stable_dt, max_eigenvalue): the largest sample time at which the
     method keeps every mode of ė = −L e decaying (None for foh and zoh) and
@@ -413,9 +527,7 @@ class Health:
     @property
     def last_fault(self) -> str | None: ...
 
-def _rebuild_observer(
-    cls: type[Observer], args: tuple[object, ...], kwargs: dict[str, object]
-) -> Observer: ...
+def _rebuild(cls: object, args: tuple[object, ...], kwargs: dict[str, object]) -> object: ...
 def _heap_allocations() -> int:
     """Rust heap allocations the extension has made so far (a diagnostic:
     a step makes none; Python objects are not counted)."""
@@ -449,7 +561,10 @@ class Sine:
 class LoadStep:
     """An external load torque on [start, end), part of d (a contact, a payload)."""
 
-    def __new__(cls, torque: _Pair, start: float = 0.0, end: float = ...) -> Self: ...
+    def __new__(cls, torque: _Joints, start: float = 0.0, end: float = ...) -> Self: ...
+    @property
+    def torque(self) -> tuple[float, ...]:
+        """The torque per joint."""
 
 @final
 class SimResult:
@@ -457,28 +572,28 @@ class SimResult:
 
     @property
     def t(self) -> _Vector:
-        """Sample times, shape (N,)."""
+        """Sample times, shape (T,)."""
     @property
     def theta(self) -> _Matrix:
-        """True positions, (N, 2)."""
+        """True positions, (T, n)."""
     @property
     def dtheta(self) -> _Matrix:
-        """True velocities, (N, 2)."""
+        """True velocities, (T, n)."""
     @property
     def dtheta_measured(self) -> _Matrix:
         """Velocities as the controller and the NDO saw them (noisy, filtered)."""
     @property
     def theta_ref(self) -> _Matrix:
-        """Reference positions, (N, 2)."""
+        """Reference positions, (T, n)."""
     @property
     def u(self) -> _Matrix:
-        """The input applied from t_k on, (N, 2)."""
+        """The input applied from t_k on, (T, n)."""
     @property
     def d(self) -> _Matrix:
-        """The true disturbance (friction plus load) just before t_k, (N, 2)."""
+        """The true disturbance (friction plus load) just before t_k, (T, n)."""
     @property
     def d_hat(self) -> _Matrix:
-        """The estimate d̂_k, (N, 2)."""
+        """The estimate d̂_k, (T, n)."""
     @property
     def c(self) -> float:
         """The observer's gain (NaN if it was given a whole matrix Y)."""
@@ -492,14 +607,14 @@ class SimResult:
     def compensation(self) -> bool:
         """Whether the estimate was fed forward."""
     @property
-    def velocity_noise(self) -> tuple[float, float]:
+    def velocity_noise(self) -> tuple[float, ...]:
         """The tachometer noise's standard deviation per joint, rad/s."""
     @property
     def velocity_filter(self) -> tuple[str, float] | None:
         """The velocity filter (kind, cutoff in Hz), or None."""
 
 def simulate(
-    arm: TwoLinkArm | None = None,
+    arm: _Arm | None = None,
     *,
     friction: CoulombViscous | RevisedFriction | None = None,
     reference: Sequence[Square | Sine | float] | None = None,

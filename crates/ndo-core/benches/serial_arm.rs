@@ -1,6 +1,6 @@
 //! Criterion benchmarks of the serial-chain arm on a 7-joint arm shaped like
 //! a Franka Emika Panda (its published modified DH kinematics; the
-//! inertials in tests/common/panda.rs are illustrative, not the Panda's):
+//! inertials in crates/ndo-core/tests/common/panda.rs are illustrative, not the Panda's):
 //! M(q) by CRBA, the bias C q̇ + g by RNEA, Cᵀ q̇ by the momentum recursion,
 //! and M with its inverse by Cholesky, in f64 and f32.
 //!

@@ -1,16 +1,15 @@
-//! `ndo.TwoLinkArm`.
+//! `ndo.TwoLinkArm`, and arm arguments.
 
-use ndo_core::nalgebra::Vector2;
-use ndo_core::{Arm, LinkParameters, TwoLinkArm};
+use ndo_core::{LinkParameters, TwoLinkArm};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
-use crate::convert::{
-    Reduced, array1, finite, finite_result, finite_vector, matrix, py_repr, vector_or,
-};
+use crate::convert::{Reduced, finite_result, finite_vector, matrix, py_repr};
 use crate::dispatch::AnyArm;
-use crate::errors::{NdoResult, input};
+use crate::dynamics::{self, Product};
+use crate::errors::NdoResult;
+use crate::serial_arm::PySerialArm;
 
 /// A two-link planar arm with inertia parameters j1, j2, j3, x and gravity
 /// coefficients g1, g2 (eq. 15). J(θ) is positive definite for every θ.
@@ -97,17 +96,25 @@ impl PyTwoLinkArm {
         self.inner.g2()
     }
 
+    /// The number of joints, 2.
+    #[getter]
+    fn dof(&self) -> usize {
+        2
+    }
+
+    /// Bounds (lower, upper) on the eigenvalues of J(θ) over every θ.
+    #[getter]
+    fn inertia_bounds(&self) -> (f64, f64) {
+        dynamics::inertia_bounds(&AnyArm::TwoLink(self.inner))
+    }
+
     /// J(θ), shape (2, 2).
     fn inertia<'py>(
         &self,
         py: Python<'py>,
         theta: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let th = finite_vector(theta, "theta")?;
-        Ok(matrix(
-            py,
-            &finite_result(self.inner.inertia(&th), "J(theta)")?,
-        ))
+        dynamics::inertia(&AnyArm::TwoLink(self.inner), py, theta)
     }
 
     /// J̄(θ) of eq. (21), shape (2, 2).
@@ -123,19 +130,51 @@ impl PyTwoLinkArm {
         ))
     }
 
-    /// G(θ, θ̇), shape (2,).
+    /// The gravity torques g(θ), shape (2,).
+    fn gravity_torque<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        dynamics::gravity_torque(&AnyArm::TwoLink(self.inner), py, theta)
+    }
+
+    /// G(θ, θ̇) = C(θ, θ̇) θ̇ + g(θ), shape (2,).
     fn bias<'py>(
         &self,
         py: Python<'py>,
         theta: &Bound<'py, PyAny>,
         dtheta: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let th = finite_vector(theta, "theta")?;
-        let w = finite_vector(dtheta, "dtheta")?;
-        Ok(array1(
+        dynamics::velocity_product(
+            &AnyArm::TwoLink(self.inner),
             py,
-            &finite_result(self.inner.bias(&th, &w), "G(theta, dtheta)")?,
-        ))
+            theta,
+            dtheta,
+            Product::Bias,
+        )
+    }
+
+    /// C(θ, θ̇) θ̇, shape (2,).
+    fn coriolis_torque<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let arm = AnyArm::TwoLink(self.inner);
+        dynamics::velocity_product(&arm, py, theta, dtheta, Product::Coriolis)
+    }
+
+    /// Cᵀ(θ, θ̇) θ̇, shape (2,).
+    fn coriolis_transpose_torque<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let arm = AnyArm::TwoLink(self.inner);
+        dynamics::velocity_product(&arm, py, theta, dtheta, Product::CoriolisTranspose)
     }
 
     /// The Coriolis matrix C(θ, θ̇), shape (2, 2).
@@ -163,15 +202,7 @@ impl PyTwoLinkArm {
         u: &Bound<'py, PyAny>,
         d: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let th = finite_vector(theta, "theta")?;
-        let w = finite_vector(dtheta, "dtheta")?;
-        let u = finite_vector(u, "u")?;
-        let d = finite(vector_or(d, "d", Vector2::zeros())?, "d")?;
-        let acc = self
-            .inner
-            .forward_dynamics(&th, &w, &u, &d)
-            .ok_or_else(|| input("theta", "J(theta) is singular".to_owned()))?;
-        Ok(array1(py, &finite_result(acc, "the acceleration")?))
+        dynamics::forward_dynamics(&AnyArm::TwoLink(self.inner), py, theta, dtheta, u, d)
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
@@ -208,15 +239,11 @@ pub fn arm_argument(obj: &Bound<'_, PyAny>) -> PyResult<AnyArm> {
     if let Ok(a) = obj.cast::<PyTwoLinkArm>() {
         return Ok(AnyArm::TwoLink(a.get().inner));
     }
+    if let Ok(a) = obj.cast::<PySerialArm>() {
+        return Ok(a.get().arm.clone());
+    }
     Err(pyo3::exceptions::PyTypeError::new_err(format!(
-        "arm must be a TwoLinkArm, got {}",
+        "arm must be a TwoLinkArm or a SerialArm, got {}",
         crate::convert::describe(obj)
     )))
-}
-
-/// The Python object for an arm.
-pub fn arm_object<'py>(py: Python<'py>, arm: AnyArm) -> PyResult<Bound<'py, PyAny>> {
-    match arm {
-        AnyArm::TwoLink(inner) => Ok(Bound::new(py, PyTwoLinkArm { inner })?.into_any()),
-    }
 }

@@ -7,9 +7,9 @@ use pyo3::prelude::*;
 use crate::arm::arm_argument;
 use crate::convert::py_repr;
 use crate::dispatch::AnyArm;
+use crate::dispatch::with_arm;
 use crate::errors::{NdoResult, parameter};
 use crate::observer::method;
-use crate::with_arm;
 
 /// What the paper's Lyapunov analysis guarantees (eqs. 17, 23–29) for the
 /// observer with Y = c [[1, 0], [1, 1]] on a two-link arm while

@@ -305,10 +305,10 @@ pub fn rows<'py, const N: usize>(
     let arr = if is_plain_ndarray(obj) {
         match obj.extract::<PyReadonlyArray2<'py, f64>>() {
             Ok(a) => a,
-            Err(_) => rows_converted(obj, name)?,
+            Err(_) => converted(obj, name, "time-first 2-D")?,
         }
     } else {
-        rows_converted(obj, name)?
+        converted(obj, name, "time-first 2-D")?
     };
     let shape = arr.shape();
     if shape[1] != N {
@@ -324,23 +324,6 @@ pub fn rows<'py, const N: usize>(
     Ok(arr)
 }
 
-fn rows_converted<'py>(
-    obj: &Bound<'py, PyAny>,
-    name: &str,
-) -> PyResult<PyReadonlyArray2<'py, f64>> {
-    let arr = real_array(obj, name)?;
-    let ndim: usize = arr.getattr("ndim")?.extract()?;
-    if ndim != 2 {
-        let shape = arr.getattr("shape")?.repr()?.to_string();
-        return Err(input(
-            name,
-            format!("{name} must be a time-first 2-D array, got shape {shape}"),
-        ));
-    }
-    arr.extract()
-        .map_err(|_| input(name, format!("{name} must be a 2-D float array")))
-}
-
 /// A 1-D float64 array argument of length `len`, of any real dtype and byte
 /// order (a list works too).
 pub fn column<'py>(
@@ -351,10 +334,10 @@ pub fn column<'py>(
     let arr = if is_plain_ndarray(obj) {
         match obj.extract::<PyReadonlyArray1<'py, f64>>() {
             Ok(a) => a,
-            Err(_) => column_converted(obj, name)?,
+            Err(_) => converted(obj, name, "1-D")?,
         }
     } else {
-        column_converted(obj, name)?
+        converted(obj, name, "1-D")?
     };
     if arr.len() != len {
         return Err(input(
@@ -365,21 +348,73 @@ pub fn column<'py>(
     Ok(arr)
 }
 
-fn column_converted<'py>(
+/// `obj` as a native float64 array of `ndim` dimensions (`what` names them
+/// in the error), refusing what would be silently coerced.
+fn converted<'py, D: numpy::ndarray::Dimension>(
     obj: &Bound<'py, PyAny>,
     name: &str,
-) -> PyResult<PyReadonlyArray1<'py, f64>> {
+    what: &str,
+) -> PyResult<numpy::PyReadonlyArray<'py, f64, D>> {
     let arr = real_array(obj, name)?;
     let ndim: usize = arr.getattr("ndim")?.extract()?;
-    if ndim != 1 {
+    let wanted = D::NDIM.unwrap_or(ndim);
+    if ndim != wanted {
         let shape = arr.getattr("shape")?.repr()?.to_string();
         return Err(input(
             name,
-            format!("{name} must be a 1-D array, got shape {shape}"),
+            format!("{name} must be a {what} array, got shape {shape}"),
         ));
     }
     arr.extract()
-        .map_err(|_| input(name, format!("{name} must be a 1-D float array")))
+        .map_err(|_| input(name, format!("{name} must be a {what} float array")))
+}
+
+/// A real array argument of shape (n, *trailing), row-major, with n taken
+/// from the data or checked against `n`. Every entry must be finite unless
+/// `infinite_ok` (limits, where ±inf means none); NaN is always refused.
+pub fn table(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    n: Option<usize>,
+    trailing: &[usize],
+    infinite_ok: bool,
+) -> PyResult<(usize, Vec<f64>)> {
+    let arr = converted::<numpy::ndarray::IxDyn>(obj, name, "real")?;
+    let view = arr.as_array();
+    let shape = view.shape();
+    let expected = |rows: String| {
+        let dims: Vec<String> = core::iter::once(rows)
+            .chain(trailing.iter().map(|d| d.to_string()))
+            .collect();
+        format!("({})", dims.join(", "))
+    };
+    let rows = shape.first().copied().unwrap_or(0);
+    if shape.len() != 1 + trailing.len() || shape[1..] != *trailing || n.is_some_and(|n| n != rows)
+    {
+        let want = expected(n.map_or_else(|| "n".to_owned(), |n| n.to_string()));
+        return Err(input(
+            name,
+            format!("{name} must have shape {want}, one row per joint, got {shape:?}"),
+        ));
+    }
+    let width: usize = trailing.iter().product();
+    let values: Vec<f64> = view.iter().copied().collect();
+    for (k, v) in values.iter().enumerate() {
+        if v.is_nan() || (!infinite_ok && v.is_infinite()) {
+            let (joint, entry) = (k / width.max(1), k % width.max(1));
+            let at = if trailing.is_empty() {
+                format!("{name}[{joint}]")
+            } else {
+                format!("{name}[{joint}][{entry}]")
+            };
+            return Err(input_at(
+                name,
+                joint,
+                format!("{at} = {} is not finite", ndo_core::Num(*v)),
+            ));
+        }
+    }
+    Ok((rows, values))
 }
 
 /// Room for `rows` rows of `N` values, or MemoryError if it cannot be had:

@@ -2,60 +2,183 @@
 //!
 //! The core is generic in the arm type and the number of joints N, fixed at
 //! compile time; Python has one `Observer` class. [`AnyArm`] and
-//! [`AnyObserver`] hold one variant per supported (arm, N), and
-//! [`with_observer!`](crate::with_observer) / [`with_arm!`](crate::with_arm)
+//! [`AnyObserver`] hold one variant per supported (arm, N): the paper's
+//! two-link arm and serial chains of 1 to [`MAX_JOINTS`] joints.
+//! `with_observer!` / `with_arm!`
 //! run the same code on whichever variant a value holds, with N as a
-//! constant, so that every method is written once.
+//! constant, so that every method is written once. The list of joint counts
+//! is written once too, in the `dispatch!` invocation below.
 
-use ndo_core::{ChenObserver, TwoLinkArm};
+use ndo_core::{ChenObserver, SerialArm, TwoLinkArm};
 
-use crate::errors::NdoResult;
+use crate::errors::{NdoResult, parameter};
 use crate::observer::ChenSettings;
 
-/// An arm from Python: the paper's two-link arm.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum AnyArm {
-    /// The two-link planar arm (eq. 15).
-    TwoLink(TwoLinkArm<f64>),
-}
+/// Generates the enums, their dispatch macros and the constructors from one
+/// list of (variant, joint count). `$d` is a literal `$`, passed in so that
+/// the generated macros can have metavariables of their own.
+macro_rules! dispatch {
+    ($d:tt; $($variant:ident = $n:literal),+ $(,)?) => {
+        /// The most joints a Python arm may have.
+        pub const MAX_JOINTS: usize = { let mut m = 0; $(if $n > m { m = $n; })+ m };
 
-/// Chen's observer on any [`AnyArm`].
-#[derive(Debug, Clone)]
-pub enum AnyObserver {
-    /// On the two-link arm.
-    TwoLink(ChenObserver<f64, TwoLinkArm<f64>, 2>),
-}
+        /// An arm from Python: the paper's two-link arm or a serial chain.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum AnyArm {
+            /// The two-link planar arm (eq. 15).
+            TwoLink(TwoLinkArm<f64>),
+            $(
+                #[doc = concat!("A serial chain of ", stringify!($n), " joints.")]
+                $variant(SerialArm<f64, $n>),
+            )+
+        }
 
-/// `with_arm!(value, a, N => body)`: `body` with `a` bound to the arm inside
-/// `value` (an [`AnyArm`], by value or reference) and `N` its joint count.
-#[macro_export]
-macro_rules! with_arm {
-    ($value:expr, $a:ident, $n:ident => $body:expr) => {
-        match $value {
-            $crate::dispatch::AnyArm::TwoLink($a) => {
-                #[allow(dead_code)]
-                const $n: usize = 2;
-                $body
+        /// Chen's observer on any [`AnyArm`].
+        #[derive(Debug, Clone)]
+        pub enum AnyObserver {
+            /// On the two-link arm.
+            TwoLink(ChenObserver<f64, TwoLinkArm<f64>, 2>),
+            $(
+                #[doc = concat!("On a serial chain of ", stringify!($n), " joints.")]
+                $variant(ChenObserver<f64, SerialArm<f64, $n>, $n>),
+            )+
+        }
+
+        /// `with_arm!(value, a, N => body)`: `body` with `a` bound to the arm
+        /// inside `value` (an [`AnyArm`], by value or reference) and `N` its
+        /// joint count.
+        macro_rules! with_arm {
+            ($d value:expr, $d a:ident, $d n:ident => $d body:expr) => {
+                match $d value {
+                    $crate::dispatch::AnyArm::TwoLink($d a) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyArm::$variant($d a) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                }
+            };
+        }
+        pub(crate) use with_arm;
+
+        /// `with_serial!(value, a, N => body, otherwise)`: as `with_arm!` for
+        /// the serial chains; `otherwise` for any other arm.
+        macro_rules! with_serial {
+            ($d value:expr, $d a:ident, $d n:ident => $d body:expr, $d otherwise:expr) => {
+                match $d value {
+                    $(
+                        $crate::dispatch::AnyArm::$variant($d a) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                    _ => $d otherwise,
+                }
+            };
+        }
+        pub(crate) use with_serial;
+
+        /// `with_joints!(count, N => body, otherwise)`: `body` with the
+        /// constant `N` equal to the run-time joint count `count`, for every
+        /// supported count; `otherwise` for any other.
+        macro_rules! with_joints {
+            ($d count:expr, $d n:ident => $d body:expr, $d otherwise:expr) => {
+                match $d count {
+                    $(
+                        $n => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                    _ => $d otherwise,
+                }
+            };
+        }
+        pub(crate) use with_joints;
+
+        /// `with_observer!(value, o, N => body)`: `body` with `o` bound to
+        /// the observer inside `value` (an [`AnyObserver`], by value or
+        /// reference) and `N` its joint count.
+        macro_rules! with_observer {
+            ($d value:expr, $d o:ident, $d n:ident => $d body:expr) => {
+                match $d value {
+                    $crate::dispatch::AnyObserver::TwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$variant($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                }
+            };
+        }
+        pub(crate) use with_observer;
+
+        impl AnyObserver {
+            /// The arm, as Python sees it.
+            pub fn arm(&self) -> AnyArm {
+                match self {
+                    AnyObserver::TwoLink(o) => AnyArm::TwoLink(*o.arm()),
+                    $(AnyObserver::$variant(o) => AnyArm::$variant(o.arm().clone()),)+
+                }
+            }
+
+            /// Chen's observer on `arm` with `settings`.
+            pub fn chen(arm: AnyArm, settings: &ChenSettings<'_, '_>) -> NdoResult<Self> {
+                Ok(match arm {
+                    AnyArm::TwoLink(a) => AnyObserver::TwoLink(settings.build(a, true)?),
+                    $(AnyArm::$variant(a) => AnyObserver::$variant(settings.build(a, false)?),)+
+                })
+            }
+        }
+
+        /// Builds the serial chain of whatever length the parts have:
+        /// `build::<N>()` for the matching N.
+        pub trait SerialBuilder {
+            /// The chain for N joints.
+            fn build<const N: usize>(&self) -> NdoResult<SerialArm<f64, N>>;
+        }
+
+        impl AnyArm {
+            /// A serial chain of `dof` joints from `parts`.
+            pub fn serial(dof: usize, parts: &impl SerialBuilder) -> NdoResult<Self> {
+                match dof {
+                    $($n => Ok(AnyArm::$variant(parts.build::<$n>()?)),)+
+                    _ => Err(parameter(
+                        "joints",
+                        format!(
+                            "a serial arm has 1 to {MAX_JOINTS} joints here, got {dof}"
+                        ),
+                    )
+                    .into()),
+                }
             }
         }
     };
 }
 
-/// `with_observer!(value, o, N => body)`: `body` with `o` bound to the
-/// observer inside `value` (an [`AnyObserver`], by value or reference) and
-/// `N` its joint count.
-#[macro_export]
-macro_rules! with_observer {
-    ($value:expr, $o:ident, $n:ident => $body:expr) => {
-        match $value {
-            $crate::dispatch::AnyObserver::TwoLink($o) => {
-                #[allow(dead_code)]
-                const $n: usize = 2;
-                $body
-            }
-        }
-    };
-}
+dispatch!($;
+    Serial1 = 1,
+    Serial2 = 2,
+    Serial3 = 3,
+    Serial4 = 4,
+    Serial5 = 5,
+    Serial6 = 6,
+    Serial7 = 7,
+);
 
 impl AnyArm {
     /// The number of joints.
@@ -68,19 +191,5 @@ impl AnyObserver {
     /// The number of joints.
     pub fn dof(&self) -> usize {
         with_observer!(self, _o, N => N)
-    }
-
-    /// The arm, as Python sees it.
-    pub fn arm(&self) -> AnyArm {
-        match self {
-            AnyObserver::TwoLink(o) => AnyArm::TwoLink(*o.arm()),
-        }
-    }
-
-    /// Chen's observer on `arm` with `settings`.
-    pub fn chen(arm: AnyArm, settings: &ChenSettings<'_, '_>) -> NdoResult<Self> {
-        Ok(match arm {
-            AnyArm::TwoLink(a) => AnyObserver::TwoLink(settings.build(a, true)?),
-        })
     }
 }

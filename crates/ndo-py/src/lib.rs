@@ -7,6 +7,7 @@ mod arm;
 mod certificate;
 mod convert;
 mod dispatch;
+mod dynamics;
 mod errors;
 mod filter;
 mod friction;
@@ -15,6 +16,7 @@ mod heap;
 mod lyapunov;
 mod metrics;
 mod observer;
+mod serial_arm;
 mod sim;
 
 #[pyo3::pymodule(name = "_ndo", module = "ndo")]
@@ -41,7 +43,9 @@ mod ndo_module {
     #[pymodule_export]
     use super::metrics::{estimate_error, steady_state_error};
     #[pymodule_export]
-    use super::observer::{_rebuild_observer, PyObserver};
+    use super::observer::{_rebuild, PyObserver};
+    #[pymodule_export]
+    use super::serial_arm::PySerialArm;
     #[pymodule_export]
     use super::sim::{PyLoadStep, PySimResult, PySine, PySquare, simulate};
 
@@ -60,6 +64,7 @@ mod ndo_module {
         m.add("FAULT_POLICIES", policies)?;
         m.add("FILTER_KINDS", ndo_core::LowPassSpec::<f64>::KINDS.to_vec())?;
         m.add("DEFAULT_C", ndo_core::PAPER_GAIN)?;
-        m.add("DEFAULT_DT", ndo_core::DEFAULT_SAMPLE_TIME)
+        m.add("DEFAULT_DT", ndo_core::DEFAULT_SAMPLE_TIME)?;
+        m.add("MAX_JOINTS", super::dispatch::MAX_JOINTS)
     }
 }

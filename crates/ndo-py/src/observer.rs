@@ -11,14 +11,14 @@ use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
-use crate::arm::{arm_argument, arm_object};
+use crate::arm::arm_argument;
 use crate::convert::{
     array1, column, matrix, optional_vector, py_repr, reserve_rows, rows, rows_array, vector,
 };
 use crate::dispatch::AnyObserver;
+use crate::dispatch::{with_arm, with_observer};
 use crate::errors::{NdoResult, in_use, input, parameter};
 use crate::health::PyHealth;
-use crate::{with_arm, with_observer};
 
 /// Parses a method name, naming the argument on failure.
 pub fn method(name: &str) -> PyResult<Method> {
@@ -88,7 +88,7 @@ fn gain_of<const N: usize>(spec: &GainSpec, two_link: bool) -> NdoResult<Gain<f6
 /// e = d − d̂ obeys ė = ḋ − L e (14).
 ///
 /// Arguments:
-///   arm: the model: a TwoLinkArm (eq. 15).
+///   arm: the model: a TwoLinkArm (eq. 15) or a SerialArm of n joints.
 ///   c: the gain, 1/s-like (> 0; default 50, the paper's simulation). For
 ///      the two-link arm Y = c [[1, 0], [1, 1]] (eq. 16); for other arms
 ///      Y = c·I. The paper's real arm, with a noisy tachometer, ran at c = 1.
@@ -125,6 +125,8 @@ pub struct PyObserver {
     inner: Mutex<AnyObserver>,
     dof: usize,
     gain: GainSpec,
+    /// The arm object it was given: returned by `.arm` and pickled.
+    arm: Py<PyAny>,
 }
 
 /// The health record's counters, as pickled: accepted, rejected, held,
@@ -156,12 +158,13 @@ impl PyObserver {
         Ok(self.lock()?.clone())
     }
 
-    fn from_inner(inner: AnyObserver, gain: GainSpec) -> Self {
+    fn from_inner(inner: AnyObserver, gain: GainSpec, arm: Py<PyAny>) -> Self {
         let dof = inner.dof();
         Self {
             inner: Mutex::new(inner),
             dof,
             gain,
+            arm,
         }
     }
 }
@@ -191,6 +194,7 @@ impl PyObserver {
         let m = self::method(method)?;
         let policy = policy(on_fault)?;
         let dt = dt.unwrap_or(DEFAULT_SAMPLE_TIME);
+        let arm_object = arm.clone().unbind();
         let arm = arm_argument(arm)?;
         let spec = match (c, gain.filter(|g| !g.is_none())) {
             (Some(_), Some(_)) => {
@@ -227,7 +231,7 @@ impl PyObserver {
             policy,
         };
         let inner = AnyObserver::chen(arm, &settings)?;
-        Ok(Self::from_inner(inner, spec))
+        Ok(Self::from_inner(inner, spec, arm_object))
     }
 
     /// What the observer has seen so far (a Health record).
@@ -256,12 +260,16 @@ impl PyObserver {
         self.dof
     }
 
-    fn __copy__(&self) -> PyResult<Self> {
-        Ok(Self::from_inner(self.snapshot()?, self.gain.clone()))
+    fn __copy__(&self, py: Python<'_>) -> PyResult<Self> {
+        Ok(Self::from_inner(
+            self.snapshot()?,
+            self.gain.clone(),
+            self.arm.clone_ref(py),
+        ))
     }
 
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
-        self.__copy__()
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        self.__copy__(py)
     }
 
     /// Pickles as (constructor, its arguments, the state).
@@ -293,7 +301,7 @@ impl PyObserver {
             let args = PyTuple::new(
                 py,
                 [
-                    arm_object(py, inner.arm())?,
+                    this.arm.bind(py).clone(),
                     c.into_pyobject(py)?.into_any(),
                     o.sample_time().into_pyobject(py)?.into_any(),
                     o.method().name().into_pyobject(py)?.into_any(),
@@ -319,7 +327,7 @@ impl PyObserver {
             );
             (args, pickled)
         });
-        let rebuild = py.import("ndo._ndo")?.getattr("_rebuild_observer")?;
+        let rebuild = py.import("ndo._ndo")?.getattr("_rebuild")?;
         PyTuple::new(
             py,
             [
@@ -520,9 +528,8 @@ impl PyObserver {
 
     /// The arm model.
     #[getter]
-    fn arm<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let arm = self.lock()?.arm();
-        arm_object(py, arm)
+    fn arm<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        self.arm.bind(py).clone()
     }
 
     /// The method's largest stable sample time at this gain, s; None for foh
@@ -542,7 +549,7 @@ impl PyObserver {
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         let inner = self.snapshot()?;
-        let arm = arm_object(py, inner.arm())?.repr()?.to_string();
+        let arm = self.arm.bind(py).repr()?.to_string();
         let gain = match &self.gain {
             GainSpec::Scale(c) => format!("c={}", py_repr(py, *c)),
             GainSpec::Matrix(_) => "gain=...".to_owned(),
@@ -635,7 +642,24 @@ pub struct ChenSettings<'a, 'py> {
     pub policy: FaultPolicy,
 }
 
-impl ChenSettings<'_, '_> {
+impl<'a> ChenSettings<'a, '_> {
+    /// The observer with `gain`, `dt` and `method` and nothing else: no
+    /// initial estimate, no guard limits, faults raised.
+    pub fn plain(gain: &'a GainSpec, dt: f64, method: Method) -> Self {
+        Self {
+            gain,
+            dt,
+            method,
+            d0: None,
+            dtheta_max: None,
+            u_max: None,
+            dt_ratio_max: None,
+            certified_dtheta2_max: None,
+            saturation: None,
+            policy: FaultPolicy::default(),
+        }
+    }
+
     /// Chen's observer on `arm` with these settings; `two_link` selects the
     /// paper's gain shape for a scalar c.
     pub fn build<A: ndo_core::Arm<f64, N>, const N: usize>(
@@ -655,6 +679,15 @@ impl ChenSettings<'_, '_> {
             saturation: optional_vector::<N>(self.saturation, "saturation")?,
             policy: self.policy,
         };
+        if !two_link && self.certified_dtheta2_max.is_some() {
+            return Err(parameter(
+                "certified_dtheta2_max",
+                "certified_dtheta2_max is the paper's bound (17) on the two-link arm's |dtheta2|; \
+                 other arms have no such certificate"
+                    .to_owned(),
+            )
+            .into());
+        }
         let d0 = optional_vector::<N>(self.d0, "d0")?.unwrap_or_else(SVector::zeros);
         let y = gain_of::<N>(self.gain, two_link)?;
         Ok(ChenObserver::new(arm, y, self.dt, self.method)?
@@ -663,9 +696,10 @@ impl ChenSettings<'_, '_> {
     }
 }
 
-/// Unpickling: calls the class with its arguments and keywords.
+/// Unpickling: calls a class (or class method) with its arguments and
+/// keywords.
 #[pyfunction]
-pub fn _rebuild_observer<'py>(
+pub fn _rebuild<'py>(
     cls: &Bound<'py, PyAny>,
     args: &Bound<'py, PyTuple>,
     kwargs: &Bound<'py, PyDict>,

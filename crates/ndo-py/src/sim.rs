@@ -1,18 +1,22 @@
 //! `ndo.simulate`, its reference waveforms, load and result.
 
-use ndo_core::nalgebra::Vector2;
-use ndo_core::{LowPassSpec, TwoLinkObserver};
+use ndo_core::nalgebra::{SMatrix, SVector};
+use ndo_core::{
+    Arm, ChenObserver, DEFAULT_SAMPLE_TIME, InertiaBounds, LowPassSpec, PAPER_GAIN, TwoLinkArm,
+};
 use ndo_sim::{
     ArmState, ClosedLoop, ComputedTorque, LoadStep, Reference, SimConfig, SimRecord, Waveform,
 };
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
-use crate::arm::PyTwoLinkArm;
-use crate::convert::{py_repr, reserve_rows, rows_array, vector, vector_or};
+use crate::arm::arm_argument;
+use crate::convert::{py_repr, reserve_rows, rows_array, table, vector_or};
+use crate::dispatch::{AnyArm, AnyObserver, with_arm, with_observer};
 use crate::errors::{NdoResult, parameter};
 use crate::friction::friction_model;
-use crate::observer::{PyObserver, method};
+use crate::observer::{ChenSettings, GainSpec, PyObserver, method};
 
 /// A square-wave reference for one joint: offset ± amplitude, high for the
 /// first half of each period.
@@ -98,12 +102,35 @@ impl PySine {
     }
 }
 
-/// An external load torque (part of d) on [start, end), standing in for a
-/// contact or payload.
+/// An external load torque (part of d) on [start, end), one value per
+/// joint, standing in for a contact or payload.
 #[pyclass(name = "LoadStep", module = "ndo._ndo", frozen)]
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct PyLoadStep {
-    inner: LoadStep<f64, 2>,
+    torque: Vec<f64>,
+    start: f64,
+    end: f64,
+}
+
+impl PyLoadStep {
+    /// The core's load for an N-joint plant.
+    fn load<const N: usize>(&self) -> NdoResult<LoadStep<f64, N>> {
+        if self.torque.len() != N {
+            return Err(parameter(
+                "load",
+                format!(
+                    "the load has {} torques but the arm has {N} joints",
+                    self.torque.len()
+                ),
+            )
+            .into());
+        }
+        Ok(LoadStep {
+            start: self.start,
+            end: self.end,
+            torque: SVector::from_column_slice(&self.torque),
+        })
+    }
 }
 
 #[pymethods]
@@ -111,16 +138,7 @@ impl PyLoadStep {
     #[new]
     #[pyo3(signature = (torque, start=0.0, end=f64::INFINITY))]
     fn new(torque: &Bound<'_, PyAny>, start: f64, end: f64) -> PyResult<Self> {
-        let torque: Vector2<f64> = vector(torque, "torque")?;
-        if let Some(i) = torque.iter().position(|v| !v.is_finite()) {
-            return Err(parameter(
-                "torque",
-                format!(
-                    "torque[{i}] = {} is invalid: must be finite",
-                    ndo_core::Num(torque[i])
-                ),
-            ));
-        }
+        let (_, torque) = table(torque, "torque", None, &[], false)?;
         if start.is_nan() || end.is_nan() {
             return Err(parameter(
                 "start",
@@ -131,19 +149,22 @@ impl PyLoadStep {
                 ),
             ));
         }
-        Ok(Self {
-            inner: LoadStep { start, end, torque },
-        })
+        Ok(Self { torque, start, end })
     }
 
-    fn __repr__(&self, py: Python<'_>) -> String {
-        let l = &self.inner;
-        format!(
+    /// The torque per joint, N·m.
+    #[getter]
+    fn torque<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, &self.torque)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
             "LoadStep(torque={}, start={}, end={})",
-            py_repr(py, (l.torque[0], l.torque[1])),
-            py_repr(py, l.start),
-            py_repr(py, l.end)
-        )
+            py_repr(py, self.torque(py)?),
+            py_repr(py, self.start),
+            py_repr(py, self.end)
+        ))
     }
 }
 
@@ -171,21 +192,21 @@ fn waveform(obj: &Bound<'_, PyAny>, index: usize) -> NdoResult<Waveform<f64>> {
 pub struct PySimResult {
     /// Sample times t_k, s, shape (T,).
     t: Py<PyArray1<f64>>,
-    /// True positions, rad, (T, 2).
+    /// True positions, rad, (T, n).
     theta: Py<PyArray2<f64>>,
-    /// True velocities, rad/s, (T, 2).
+    /// True velocities, rad/s, (T, n).
     dtheta: Py<PyArray2<f64>>,
-    /// Velocities as the controller and NDO saw them (noisy, filtered), (T, 2).
+    /// Velocities as the controller and NDO saw them (noisy, filtered), (T, n).
     dtheta_measured: Py<PyArray2<f64>>,
-    /// Reference positions, rad, (T, 2).
+    /// Reference positions, rad, (T, n).
     theta_ref: Py<PyArray2<f64>>,
-    /// Input applied from t_k on, (T, 2).
+    /// Input applied from t_k on, (T, n).
     u: Py<PyArray2<f64>>,
-    /// True disturbance (friction plus load) just before t_k, (T, 2).
+    /// True disturbance (friction plus load) just before t_k, (T, n).
     d: Py<PyArray2<f64>>,
-    /// The estimate d̂_k, (T, 2).
+    /// The estimate d̂_k, (T, n).
     d_hat: Py<PyArray2<f64>>,
-    /// The observer's gain c.
+    /// The observer's gain c (NaN for an observer given a whole matrix Y).
     c: f64,
     /// The sample time, s.
     dt: f64,
@@ -194,22 +215,22 @@ pub struct PySimResult {
     /// Whether the estimate was fed forward (Fig. 7).
     compensation: bool,
     /// The tachometer noise's standard deviation per joint, rad/s.
-    velocity_noise: (f64, f64),
+    velocity_noise: Py<PyTuple>,
     /// The velocity filter as (kind, cutoff in Hz), or None.
     velocity_filter: Option<(String, f64)>,
 }
 
-/// The longest run `simulate` records (about 2.4 GB of results): a longer
-/// one is refused instead of exhausting memory.
+/// The longest run `simulate` records (about 2.4 GB of results on two
+/// joints): a longer one is refused instead of exhausting memory.
 const MAX_RECORDED_SAMPLES: usize = 20_000_000;
 
 /// The recorded columns, filled sample by sample into reserved memory.
-struct Columns {
+struct Columns<const N: usize> {
     t: Vec<f64>,
     vectors: [Vec<f64>; 7],
 }
 
-impl Columns {
+impl<const N: usize> Columns<N> {
     fn reserve(samples: usize) -> PyResult<Self> {
         let mut t = Vec::new();
         t.try_reserve_exact(samples).map_err(|_| {
@@ -219,12 +240,12 @@ impl Columns {
         })?;
         let mut vectors: [Vec<f64>; 7] = Default::default();
         for v in &mut vectors {
-            *v = reserve_rows::<2>(samples, "simulate")?;
+            *v = reserve_rows::<N>(samples, "simulate")?;
         }
         Ok(Self { t, vectors })
     }
 
-    fn push(&mut self, r: &SimRecord<f64, 2>) {
+    fn push(&mut self, r: &SimRecord<f64, N>) {
         self.t.push(r.t);
         let fields = [
             r.theta,
@@ -241,31 +262,46 @@ impl Columns {
     }
 }
 
+/// The default references: the paper's square waves on a two-joint arm
+/// (±0.5 rad every 4 s, ±0.3 rad every 3 s), and on other arms the same two
+/// alternating over the joints.
+fn default_reference<const N: usize>() -> NdoResult<Reference<f64, N>> {
+    let square = |i: usize| Waveform::Square {
+        amplitude: if i % 2 == 0 { 0.5 } else { 0.3 },
+        period: if i % 2 == 0 { 4.0 } else { 3.0 },
+        offset: 0.0,
+    };
+    Ok(Reference::new(core::array::from_fn(square))?)
+}
+
 /// simulate(arm=None, *, friction=None, reference=None, kp=None, kd=None,
 ///          observer=None, c=None, method=None, compensation=False, dt=None,
 ///          plant_dt=1e-4, duration=8.0, load=None, velocity_noise=None,
 ///          seed=0, velocity_filter=None, theta0=None, dtheta0=None)
 ///
-/// Runs the paper's closed loop (Section IV) in ndo-core and returns a
-/// SimResult of time-first arrays.
+/// Runs the paper's closed loop (Section IV) on any arm in ndo-sim and
+/// returns a SimResult of time-first (T, n) arrays.
 ///
-/// The plant is arm (default: TwoLinkArm.default()) with friction (default:
-/// RevisedFriction.paper(); CoulombViscous((0, 0), (0, 0)) for none) and an
-/// optional LoadStep, integrated by RK4 every plant_dt seconds (which must
-/// divide dt). Computed-torque control T = J(θ)(θ̈r + Kd ė + Kp e) + G − d̂
-/// runs on the observer's arm model, with the input held between samples;
-/// d̂ is fed forward only if compensation is True (Fig. 7). reference is
-/// one waveform per joint (Square, Sine or a constant float; default square
-/// waves of ±0.5 rad every 4 s and ±0.3 rad every 3 s); kp (1/s²) and kd
-/// (1/s) default to 100 and 20 (10 rad/s, critically damped). The observer
-/// is either given (then c, method and dt must be None) or built from c
-/// (default 50), method ("foh") and dt (1e-3 s). velocity_noise is the
-/// tachometer noise's standard deviation per joint (rad/s, seeded by seed);
-/// velocity_filter is ("lowpass" or "butterworth", cutoff in Hz), in front
-/// of both controller and observer. theta0 and dtheta0 set the initial
-/// state (rad, rad/s). duration is in s; the run has round(duration/dt)
-/// samples at t_k = k dt. The sign convention is the observer's: d is what
-/// acts on the arm (friction is negative when θ̇ > 0).
+/// The plant is arm (a TwoLinkArm or SerialArm; default:
+/// TwoLinkArm.default()) with friction (default: RevisedFriction.paper() on
+/// a two-joint arm, none on others; CoulombViscous(zeros, zeros) for none)
+/// and an optional LoadStep, integrated by RK4 every plant_dt seconds
+/// (which must divide dt). Computed-torque control T = M(θ)(θ̈r + Kd ė +
+/// Kp e) + G − d̂ runs on the observer's arm model, with the input held
+/// between samples; d̂ is fed forward only if compensation is True (Fig. 7).
+/// reference is one waveform per joint (Square, Sine or a constant float;
+/// default square waves of ±0.5 rad every 4 s and ±0.3 rad every 3 s,
+/// alternating over the joints); kp (1/s²) and kd (1/s) default to 100 and
+/// 20 (10 rad/s, critically damped). The observer is either given (then c,
+/// method and dt must be None, and its arm has the plant's joint count) or
+/// built on the plant's arm from c (default 50), method ("foh") and dt (1e-3
+/// s). velocity_noise is the tachometer noise's standard deviation per
+/// joint (rad/s, seeded by seed); velocity_filter is ("lowpass" or
+/// "butterworth", cutoff in Hz), in front of both controller and observer.
+/// theta0 and dtheta0 set the initial state (rad, rad/s). duration is in s;
+/// the run has round(duration/dt) samples at t_k = k dt. The sign
+/// convention is the observer's: d is what acts on the arm (friction is
+/// negative when θ̇ > 0).
 ///
 /// Releases the GIL while it runs. Raises ParameterError for a bad setting,
 /// SimulationError if the plant diverges, MemoryError if the result does not
@@ -279,7 +315,7 @@ impl Columns {
 ))]
 pub fn simulate(
     py: Python<'_>,
-    arm: Option<&Bound<'_, PyTwoLinkArm>>,
+    arm: Option<&Bound<'_, PyAny>>,
     friction: Option<&Bound<'_, PyAny>>,
     reference: Option<&Bound<'_, PyAny>>,
     kp: Option<&Bound<'_, PyAny>>,
@@ -298,8 +334,11 @@ pub fn simulate(
     theta0: Option<&Bound<'_, PyAny>>,
     dtheta0: Option<&Bound<'_, PyAny>>,
 ) -> NdoResult<PySimResult> {
-    let plant = arm.map(|a| a.get().inner).unwrap_or_default();
-    let (observer, gain): (TwoLinkObserver<f64>, f64) = match observer {
+    let plant = match arm.filter(|a| !a.is_none()) {
+        None => AnyArm::TwoLink(TwoLinkArm::default()),
+        Some(a) => arm_argument(a)?,
+    };
+    let (observer, gain) = match observer {
         Some(o) => {
             if c.is_some() || method.is_some() || dt.is_some() {
                 return Err(parameter(
@@ -310,93 +349,246 @@ pub fn simulate(
                 .into());
             }
             let o = o.get();
-            #[allow(irrefutable_let_patterns)] // until more arms than the two-link one
-            let crate::dispatch::AnyObserver::TwoLink(inner) = o.snapshot()? else {
-                return Err(parameter("observer", "simulate runs two-link arms".to_owned()).into());
-            };
-            (inner, o.c().unwrap_or(f64::NAN))
+            (o.snapshot()?, o.c().unwrap_or(f64::NAN))
         }
         None => {
-            let c = c.unwrap_or(50.0);
-            let observer = TwoLinkObserver::paper(
-                plant,
-                c,
-                dt.unwrap_or(1e-3),
+            let c = c.unwrap_or(PAPER_GAIN);
+            let spec = GainSpec::Scale(c);
+            let settings = ChenSettings::plain(
+                &spec,
+                dt.unwrap_or(DEFAULT_SAMPLE_TIME),
                 self::method(method.unwrap_or("foh"))?,
-            )?;
-            (observer, c)
+            );
+            (AnyObserver::chen(plant.clone(), &settings)?, c)
         }
     };
-    let mut config = SimConfig::<f64, 2>::paper();
-    config.plant_step = plant_dt;
-    config.duration = duration;
-    config.compensation = compensation;
-    if let Some(r) = reference.filter(|r| !r.is_none()) {
-        let waves: Vec<Bound<'_, PyAny>> =
-            r.try_iter()?.collect::<PyResult<_>>().map_err(|_| {
-                parameter(
-                    "reference",
-                    "reference must be a pair of waveforms".to_owned(),
-                )
-            })?;
-        if waves.len() != 2 {
-            return Err(parameter(
-                "reference",
-                format!("reference must hold 2 waveforms, got {}", waves.len()),
-            )
-            .into());
-        }
-        config.reference = Reference::new([waveform(&waves[0], 0)?, waveform(&waves[1], 1)?])?;
-    }
-    let default_gains = config.controller;
-    config.controller = ComputedTorque::new(
-        vector_or(kp, "kp", default_gains.kp())?,
-        vector_or(kd, "kd", default_gains.kd())?,
-    )?;
-    config.load = load.map(|l| l.get().inner);
-    config.velocity_noise = vector_or(velocity_noise, "velocity_noise", Vector2::zeros())?;
-    config.noise_seed = seed;
-    config.velocity_filter = match &velocity_filter {
-        None => LowPassSpec::None,
-        Some((kind, cutoff)) => crate::filter::spec(kind, *cutoff)?,
+    let args = Settings {
+        friction,
+        reference,
+        kp,
+        kd,
+        compensation,
+        plant_dt,
+        duration,
+        load,
+        velocity_noise,
+        seed,
+        velocity_filter,
+        theta0,
+        dtheta0,
+        gain,
     };
-    config.initial = ArmState {
-        theta: vector_or(theta0, "theta0", Vector2::zeros())?,
-        dtheta: vector_or(dtheta0, "dtheta0", Vector2::zeros())?,
-    };
-    let friction = friction_model(friction)?;
-    let sample_time = observer.sample_time();
-    let method_name = observer.method().name();
-    let noise = (config.velocity_noise[0], config.velocity_noise[1]);
-    let mut sim = ClosedLoop::new(plant, friction, observer, config)?;
-    if sim.sample_count() > MAX_RECORDED_SAMPLES {
+    if observer.dof() != plant.dof() {
         return Err(parameter(
-            "duration",
+            "observer",
             format!(
-                "duration = {} s gives {} samples; at most {MAX_RECORDED_SAMPLES} can be recorded",
-                ndo_core::Num(duration),
-                sim.sample_count()
+                "the observer's arm has {} joints but the plant has {}",
+                observer.dof(),
+                plant.dof()
             ),
         )
         .into());
     }
-    let mut columns = Columns::reserve(sim.sample_count())?;
-    py.detach(|| sim.run(|r| columns.push(r)))?;
-    let [theta, dtheta, dtheta_measured, theta_ref, u, d, d_hat] = columns.vectors;
-    Ok(PySimResult {
-        t: PyArray1::from_vec(py, columns.t).unbind(),
-        theta: rows_array::<2>(py, theta)?.unbind(),
-        dtheta: rows_array::<2>(py, dtheta)?.unbind(),
-        dtheta_measured: rows_array::<2>(py, dtheta_measured)?.unbind(),
-        theta_ref: rows_array::<2>(py, theta_ref)?.unbind(),
-        u: rows_array::<2>(py, u)?.unbind(),
-        d: rows_array::<2>(py, d)?.unbind(),
-        d_hat: rows_array::<2>(py, d_hat)?.unbind(),
-        c: gain,
-        dt: sample_time,
-        method: method_name,
-        compensation,
-        velocity_noise: noise,
-        velocity_filter,
-    })
+    with_observer!(observer, o, N => args.run(py, Plant::<N>(plant), o))
+}
+
+/// The plant as an `Arm<f64, N>` whatever arm it is, for an observer of N
+/// joints (simulate checks that the counts agree). Every method, provided
+/// ones included, is the arm's own, so results are the arm's to the bit.
+#[derive(Debug, Clone)]
+struct Plant<const N: usize>(AnyArm);
+
+/// `v` with its values in a vector of the other length's type (equal
+/// lengths; zeros otherwise, which simulate rules out).
+fn recast<const A: usize, const B: usize>(v: &SVector<f64, A>) -> SVector<f64, B> {
+    if A == B {
+        SVector::from_column_slice(v.as_slice())
+    } else {
+        SVector::zeros()
+    }
+}
+
+fn recast_matrix<const A: usize, const B: usize>(m: &SMatrix<f64, A, A>) -> SMatrix<f64, B, B> {
+    if A == B {
+        SMatrix::from_column_slice(m.as_slice())
+    } else {
+        SMatrix::zeros()
+    }
+}
+
+impl<const N: usize> Arm<f64, N> for Plant<N> {
+    fn inertia(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
+        with_arm!(&self.0, a, M => recast_matrix(&a.inertia(&recast::<N, M>(q))))
+    }
+
+    fn gravity(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
+        with_arm!(&self.0, a, M => recast(&Arm::gravity(a, &recast::<N, M>(q))))
+    }
+
+    fn coriolis_torque(&self, q: &SVector<f64, N>, dq: &SVector<f64, N>) -> SVector<f64, N> {
+        with_arm!(&self.0, a, M => recast(&a.coriolis_torque(&recast::<N, M>(q), &recast::<N, M>(dq))))
+    }
+
+    fn coriolis_transpose_torque(
+        &self,
+        q: &SVector<f64, N>,
+        dq: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
+        with_arm!(&self.0, a, M => recast(
+            &a.coriolis_transpose_torque(&recast::<N, M>(q), &recast::<N, M>(dq))
+        ))
+    }
+
+    fn bias(&self, q: &SVector<f64, N>, dq: &SVector<f64, N>) -> SVector<f64, N> {
+        with_arm!(&self.0, a, M => recast(&a.bias(&recast::<N, M>(q), &recast::<N, M>(dq))))
+    }
+
+    fn inertia_and_inverse(
+        &self,
+        q: &SVector<f64, N>,
+    ) -> Option<(SMatrix<f64, N, N>, SMatrix<f64, N, N>)> {
+        with_arm!(&self.0, a, M => a
+            .inertia_and_inverse(&recast::<N, M>(q))
+            .map(|(m, inv)| (recast_matrix(&m), recast_matrix(&inv))))
+    }
+
+    fn forward_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        dq: &SVector<f64, N>,
+        tau: &SVector<f64, N>,
+        d: &SVector<f64, N>,
+    ) -> Option<SVector<f64, N>> {
+        with_arm!(&self.0, a, M => a
+            .forward_dynamics(
+                &recast::<N, M>(q),
+                &recast::<N, M>(dq),
+                &recast::<N, M>(tau),
+                &recast::<N, M>(d),
+            )
+            .map(|acc| recast(&acc)))
+    }
+
+    fn inertia_bounds(&self) -> InertiaBounds<f64> {
+        dispatch_bounds(&self.0)
+    }
+}
+
+fn dispatch_bounds(arm: &AnyArm) -> InertiaBounds<f64> {
+    with_arm!(arm, a, M => a.inertia_bounds())
+}
+
+/// simulate's arguments once the plant and the observer are known.
+struct Settings<'a, 'py> {
+    friction: Option<&'a Bound<'py, PyAny>>,
+    reference: Option<&'a Bound<'py, PyAny>>,
+    kp: Option<&'a Bound<'py, PyAny>>,
+    kd: Option<&'a Bound<'py, PyAny>>,
+    compensation: bool,
+    plant_dt: f64,
+    duration: f64,
+    load: Option<&'a Bound<'py, PyLoadStep>>,
+    velocity_noise: Option<&'a Bound<'py, PyAny>>,
+    seed: u64,
+    velocity_filter: Option<(String, f64)>,
+    theta0: Option<&'a Bound<'py, PyAny>>,
+    dtheta0: Option<&'a Bound<'py, PyAny>>,
+    gain: f64,
+}
+
+impl Settings<'_, '_> {
+    fn run<X, const N: usize>(
+        self,
+        py: Python<'_>,
+        plant: Plant<N>,
+        observer: ChenObserver<f64, X, N>,
+    ) -> NdoResult<PySimResult>
+    where
+        X: Arm<f64, N> + Send,
+    {
+        let reference = match self.reference.filter(|r| !r.is_none()) {
+            None => default_reference::<N>()?,
+            Some(r) => {
+                let waves: Vec<Bound<'_, PyAny>> =
+                    r.try_iter()?.collect::<PyResult<_>>().map_err(|_| {
+                        parameter(
+                            "reference",
+                            "reference must be a sequence of waveforms, one per joint".to_owned(),
+                        )
+                    })?;
+                if waves.len() != N {
+                    return Err(parameter(
+                        "reference",
+                        format!("reference must hold {N} waveforms, got {}", waves.len()),
+                    )
+                    .into());
+                }
+                let mut joints = [Waveform::Constant { value: 0.0 }; N];
+                for (i, w) in waves.iter().enumerate() {
+                    joints[i] = waveform(w, i)?;
+                }
+                Reference::new(joints)?
+            }
+        };
+        let default_gains = ComputedTorque::<f64, N>::from_bandwidth(10.0, 1.0)?;
+        let config = SimConfig {
+            plant_step: self.plant_dt,
+            duration: self.duration,
+            reference,
+            controller: ComputedTorque::new(
+                vector_or(self.kp, "kp", default_gains.kp())?,
+                vector_or(self.kd, "kd", default_gains.kd())?,
+            )?,
+            compensation: self.compensation,
+            load: match self.load {
+                None => None,
+                Some(l) => Some(l.get().load::<N>()?),
+            },
+            velocity_noise: vector_or(self.velocity_noise, "velocity_noise", SVector::zeros())?,
+            noise_seed: self.seed,
+            velocity_filter: match &self.velocity_filter {
+                None => LowPassSpec::None,
+                Some((kind, cutoff)) => crate::filter::spec(kind, *cutoff)?,
+            },
+            initial: ArmState {
+                theta: vector_or(self.theta0, "theta0", SVector::zeros())?,
+                dtheta: vector_or(self.dtheta0, "dtheta0", SVector::zeros())?,
+            },
+        };
+        let friction = friction_model::<N>(self.friction)?;
+        let sample_time = observer.sample_time();
+        let method_name = observer.method().name();
+        let noise = PyTuple::new(py, config.velocity_noise.iter())?.unbind();
+        let mut sim = ClosedLoop::new(plant, friction, observer, config)?;
+        if sim.sample_count() > MAX_RECORDED_SAMPLES {
+            return Err(parameter(
+                "duration",
+                format!(
+                    "duration = {} s gives {} samples; at most {MAX_RECORDED_SAMPLES} can be recorded",
+                    ndo_core::Num(self.duration),
+                    sim.sample_count()
+                ),
+            )
+            .into());
+        }
+        let mut columns = Columns::<N>::reserve(sim.sample_count())?;
+        py.detach(|| sim.run(|r| columns.push(r)))?;
+        let [theta, dtheta, dtheta_measured, theta_ref, u, d, d_hat] = columns.vectors;
+        Ok(PySimResult {
+            t: PyArray1::from_vec(py, columns.t).unbind(),
+            theta: rows_array::<N>(py, theta)?.unbind(),
+            dtheta: rows_array::<N>(py, dtheta)?.unbind(),
+            dtheta_measured: rows_array::<N>(py, dtheta_measured)?.unbind(),
+            theta_ref: rows_array::<N>(py, theta_ref)?.unbind(),
+            u: rows_array::<N>(py, u)?.unbind(),
+            d: rows_array::<N>(py, d)?.unbind(),
+            d_hat: rows_array::<N>(py, d_hat)?.unbind(),
+            c: self.gain,
+            dt: sample_time,
+            method: method_name,
+            compensation: self.compensation,
+            velocity_noise: noise,
+            velocity_filter: self.velocity_filter,
+        })
+    }
 }

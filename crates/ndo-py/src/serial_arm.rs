@@ -1,0 +1,664 @@
+//! `ndo.SerialArm`: a serial chain of 1 to 7 joints, from URDF-style joint
+//! frames or a Denavit–Hartenberg table.
+
+use std::sync::Arc;
+
+use ndo_core::nalgebra::{Matrix3, SVector, Vector3};
+use ndo_core::{Body, DhConvention, DhRow, Joint, JointKind, JointLimits, SerialArm, Transform};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple, PyType};
+
+use crate::convert::{array1, finite_vector, table};
+use crate::dispatch::with_serial;
+use crate::dispatch::{AnyArm, MAX_JOINTS, SerialBuilder};
+use crate::dynamics::{self, Product};
+use crate::errors::{NdoResult, parameter};
+
+/// Where the joint frames come from.
+#[derive(Debug, Clone, PartialEq)]
+enum Frames {
+    /// URDF's joints: axis, origin xyz and rpy per joint, each (n, 3).
+    Urdf {
+        axis: Vec<f64>,
+        xyz: Vec<f64>,
+        rpy: Vec<f64>,
+    },
+    /// A DH table: a, alpha, d, theta per joint.
+    Dh {
+        a: Vec<f64>,
+        alpha: Vec<f64>,
+        d: Vec<f64>,
+        theta: Vec<f64>,
+        convention: DhConvention,
+    },
+}
+
+/// Everything a `SerialArm` was built from, as given: the arm is rebuilt from
+/// it when unpickled, so that a copy is the same arm bit for bit.
+#[derive(Debug, Clone, PartialEq)]
+struct SerialSpec {
+    dof: usize,
+    kinds: Vec<JointKind>,
+    frames: Frames,
+    mass: Vec<f64>,
+    com: Vec<f64>,
+    /// (n, 3, 3), about the centre of mass in the body frame's axes.
+    inertia: Vec<f64>,
+    gravity: [f64; 3],
+    armature: Vec<f64>,
+    /// (lower, upper, velocity, effort) per joint.
+    limits: Vec<[f64; 4]>,
+}
+
+fn vec3(v: &[f64], i: usize) -> Vector3<f64> {
+    Vector3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2])
+}
+
+impl SerialBuilder for SerialSpec {
+    fn build<const N: usize>(&self) -> NdoResult<SerialArm<f64, N>> {
+        let bodies: [Body<f64>; N] = core::array::from_fn(|i| {
+            Body::new(
+                self.mass[i],
+                vec3(&self.com, i),
+                Matrix3::from_row_slice(&self.inertia[9 * i..9 * i + 9]),
+            )
+        });
+        let gravity = Vector3::from(self.gravity);
+        let armature = SVector::from_column_slice(&self.armature);
+        let limits: [JointLimits<f64>; N] = core::array::from_fn(|i| {
+            let [lower, upper, velocity, effort] = self.limits[i];
+            JointLimits::new(lower, upper, velocity, effort)
+        });
+        match &self.frames {
+            Frames::Urdf { axis, xyz, rpy } => {
+                let mut joints = [Joint::revolute(Transform::identity(), Vector3::z()); N];
+                for (i, joint) in joints.iter_mut().enumerate() {
+                    let origin = Transform::from_xyz_rpy(vec3(xyz, i), vec3(rpy, i))?;
+                    *joint = Joint {
+                        kind: self.kinds[i],
+                        origin,
+                        axis: vec3(axis, i),
+                    };
+                }
+                Ok(SerialArm::from_parts(
+                    joints, bodies, gravity, armature, limits,
+                )?)
+            }
+            Frames::Dh {
+                a,
+                alpha,
+                d,
+                theta,
+                convention,
+            } => {
+                let rows: [DhRow<f64>; N] = core::array::from_fn(|i| {
+                    let make = match self.kinds[i] {
+                        JointKind::Revolute => DhRow::revolute,
+                        JointKind::Prismatic => DhRow::prismatic,
+                    };
+                    make(a[i], alpha[i], d[i], theta[i])
+                });
+                let arm = SerialArm::from_dh(rows, *convention, bodies, gravity)?;
+                if self.armature.iter().all(|&x| x == 0.0)
+                    && self.limits.iter().all(|l| *l == unlimited_row())
+                {
+                    return Ok(arm);
+                }
+                // Once more with the armature and limits, so that the inertia
+                // bounds are sampled over the limits.
+                Ok(
+                    SerialArm::from_parts(*arm.joints(), *arm.bodies(), gravity, armature, limits)?
+                        .with_tip(*arm.tip()),
+                )
+            }
+        }
+    }
+}
+
+fn unlimited_row() -> [f64; 4] {
+    let l = JointLimits::<f64>::unlimited();
+    [l.lower, l.upper, l.velocity, l.effort]
+}
+
+/// The joint types: "revolute" (default) or "prismatic" per joint.
+fn kinds(obj: Option<&Bound<'_, PyAny>>, dof: usize) -> PyResult<Vec<JointKind>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(vec![JointKind::Revolute; dof]);
+    };
+    let names: Vec<String> = obj.extract().map_err(|_| {
+        parameter(
+            "joint_type",
+            "joint_type must be a sequence of \"revolute\" or \"prismatic\", one per joint"
+                .to_owned(),
+        )
+    })?;
+    if names.len() != dof {
+        return Err(parameter(
+            "joint_type",
+            format!("joint_type has {} entries for {dof} joints", names.len()),
+        ));
+    }
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| match n.as_str() {
+            "revolute" | "continuous" => Ok(JointKind::Revolute),
+            "prismatic" => Ok(JointKind::Prismatic),
+            other => Err(parameter(
+                "joint_type",
+                format!(
+                    "joint_type[{i}] = {other:?} is invalid: expected \"revolute\" or \"prismatic\""
+                ),
+            )),
+        })
+        .collect()
+}
+
+/// The body inertias as (n, 3, 3): given so, or as (n, 6) rows of URDF's
+/// ixx, ixy, ixz, iyy, iyz, izz.
+fn inertias(obj: &Bound<'_, PyAny>, dof: usize) -> PyResult<Vec<f64>> {
+    if let Ok((_, six)) = table(obj, "inertia", Some(dof), &[6], false) {
+        return Ok(six
+            .chunks(6)
+            .flat_map(|r| [r[0], r[1], r[2], r[1], r[3], r[4], r[2], r[4], r[5]])
+            .collect());
+    }
+    Ok(table(obj, "inertia", Some(dof), &[3, 3], false)?.1)
+}
+
+/// A per-joint (n,) argument, or `default` everywhere when None.
+fn per_joint(
+    obj: Option<&Bound<'_, PyAny>>,
+    name: &str,
+    dof: usize,
+    default: f64,
+    infinite_ok: bool,
+) -> PyResult<Vec<f64>> {
+    match obj.filter(|o| !o.is_none()) {
+        None => Ok(vec![default; dof]),
+        Some(o) => Ok(table(o, name, Some(dof), &[], infinite_ok)?.1),
+    }
+}
+
+/// What every constructor has besides the joint frames.
+struct Common<'a, 'py> {
+    mass: &'a Bound<'py, PyAny>,
+    com: Option<&'a Bound<'py, PyAny>>,
+    inertia: &'a Bound<'py, PyAny>,
+    joint_type: Option<&'a Bound<'py, PyAny>>,
+    gravity: Option<&'a Bound<'py, PyAny>>,
+    armature: Option<&'a Bound<'py, PyAny>>,
+    lower: Option<&'a Bound<'py, PyAny>>,
+    upper: Option<&'a Bound<'py, PyAny>>,
+    velocity: Option<&'a Bound<'py, PyAny>>,
+    effort: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl Common<'_, '_> {
+    /// The spec with `frames(dof)` for the joints; the joint count comes
+    /// from `mass`.
+    fn spec(&self, frames: impl FnOnce(usize) -> PyResult<Frames>) -> PyResult<SerialSpec> {
+        let (dof, mass) = table(self.mass, "mass", None, &[], false)?;
+        if dof == 0 || dof > MAX_JOINTS {
+            return Err(parameter(
+                "mass",
+                format!("a serial arm has 1 to {MAX_JOINTS} joints here, got {dof} masses"),
+            ));
+        }
+        let com = match self.com.filter(|o| !o.is_none()) {
+            None => vec![0.0; 3 * dof],
+            Some(c) => table(c, "com", Some(dof), &[3], false)?.1,
+        };
+        let gravity = match self.gravity.filter(|o| !o.is_none()) {
+            None => [0.0, 0.0, -9.81],
+            Some(g) => {
+                let g = finite_vector::<3>(g, "gravity")?;
+                [g[0], g[1], g[2]]
+            }
+        };
+        let inf = f64::INFINITY;
+        let lower = per_joint(self.lower, "lower", dof, -inf, true)?;
+        let upper = per_joint(self.upper, "upper", dof, inf, true)?;
+        let velocity = per_joint(self.velocity, "velocity", dof, inf, true)?;
+        let effort = per_joint(self.effort, "effort", dof, inf, true)?;
+        Ok(SerialSpec {
+            dof,
+            kinds: kinds(self.joint_type, dof)?,
+            frames: frames(dof)?,
+            mass,
+            com,
+            inertia: inertias(self.inertia, dof)?,
+            gravity,
+            armature: per_joint(self.armature, "armature", dof, 0.0, false)?,
+            limits: (0..dof)
+                .map(|i| [lower[i], upper[i], velocity[i], effort[i]])
+                .collect(),
+        })
+    }
+}
+
+/// A serial chain of 1 to 7 revolute or prismatic joints, each moving one
+/// rigid body, with M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + d (docs/theory.md §9).
+///
+/// SerialArm(axis, xyz, rpy, mass, com, inertia, *, joint_type=None,
+///           gravity=(0, 0, -9.81), armature=None, lower=None, upper=None,
+///           velocity=None, effort=None)
+///
+/// The joints are URDF's: joint i's frame sits at `xyz[i]` (m) turned by
+/// `rpy[i]` (roll, pitch, yaw, rad) in body i−1's frame (the base for joint
+/// 0), and body i moves about or along `axis[i]` (in that frame) by q_i.
+/// Each of axis, xyz, rpy and com is an (n, 3) array; mass is (n,) (kg; its
+/// length is the joint count n); com is body i's centre of mass in its frame
+/// (default zeros); inertia is body i's rotational inertia about its centre
+/// of mass in its frame's axes, kg·m², as (n, 3, 3) or as (n, 6) rows of
+/// URDF's ixx, ixy, ixz, iyy, iyz, izz. joint_type is "revolute" (default)
+/// or "prismatic" per joint; gravity is in the base frame, m/s²; armature
+/// (reflected rotor inertia, ≥ 0) is added to M's diagonal; lower/upper
+/// (position), velocity and effort are the joint limits (±inf for none).
+/// The inertia bounds behind the observer's stability limits are sampled
+/// over the position limits.
+///
+/// Raises ParameterError naming the argument and joint for a bad value,
+/// including a joint that moves nothing (M(q) singular) and an inertia
+/// that violates the triangle inequality.
+#[pyclass(name = "SerialArm", module = "ndo._ndo", frozen)]
+pub struct PySerialArm {
+    pub arm: AnyArm,
+    spec: Arc<SerialSpec>,
+}
+
+impl PySerialArm {
+    fn from_spec(spec: SerialSpec) -> NdoResult<Self> {
+        let arm = AnyArm::serial(spec.dof, &spec)?;
+        Ok(Self {
+            arm,
+            spec: Arc::new(spec),
+        })
+    }
+}
+
+#[pymethods]
+impl PySerialArm {
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (
+        axis, xyz, rpy, mass, com=None, inertia=None, *, joint_type=None, gravity=None,
+        armature=None, lower=None, upper=None, velocity=None, effort=None
+    ))]
+    fn new(
+        axis: &Bound<'_, PyAny>,
+        xyz: &Bound<'_, PyAny>,
+        rpy: &Bound<'_, PyAny>,
+        mass: &Bound<'_, PyAny>,
+        com: Option<&Bound<'_, PyAny>>,
+        inertia: Option<&Bound<'_, PyAny>>,
+        joint_type: Option<&Bound<'_, PyAny>>,
+        gravity: Option<&Bound<'_, PyAny>>,
+        armature: Option<&Bound<'_, PyAny>>,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
+        velocity: Option<&Bound<'_, PyAny>>,
+        effort: Option<&Bound<'_, PyAny>>,
+    ) -> NdoResult<Self> {
+        let inertia = required(inertia, "inertia")?;
+        let common = Common {
+            mass,
+            com,
+            inertia: &inertia,
+            joint_type,
+            gravity,
+            armature,
+            lower,
+            upper,
+            velocity,
+            effort,
+        };
+        let spec = common.spec(|n| {
+            Ok(Frames::Urdf {
+                axis: table(axis, "axis", Some(n), &[3], false)?.1,
+                xyz: table(xyz, "xyz", Some(n), &[3], false)?.1,
+                rpy: table(rpy, "rpy", Some(n), &[3], false)?.1,
+            })
+        })?;
+        Self::from_spec(spec)
+    }
+
+    /// SerialArm.from_dh(a, alpha, d, theta, mass, com=None, inertia=None, *,
+    ///                   convention="modified", joint_type=None, ...)
+    ///
+    /// A chain from a Denavit–Hartenberg table: a (m), alpha (rad), d (m)
+    /// and theta (rad, the offset added to q for a revolute joint) per joint,
+    /// each (n,). convention "modified" (Craig's: row i is Rx(α) Tx(a) Rz(θ)
+    /// Tz(d) from frame i−1 to frame i, and body i's com and inertia are in
+    /// frame i) or "standard" (row i is Rz(θ) Tz(d) Tx(a) Rx(α), and body i's
+    /// com and inertia are in DH frame i, at the link's far end). The other
+    /// arguments are SerialArm's.
+    #[classmethod]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (
+        a, alpha, d, theta, mass, com=None, inertia=None, *, convention="modified",
+        joint_type=None, gravity=None, armature=None, lower=None, upper=None, velocity=None,
+        effort=None
+    ))]
+    fn from_dh(
+        _cls: &Bound<'_, PyType>,
+        a: &Bound<'_, PyAny>,
+        alpha: &Bound<'_, PyAny>,
+        d: &Bound<'_, PyAny>,
+        theta: &Bound<'_, PyAny>,
+        mass: &Bound<'_, PyAny>,
+        com: Option<&Bound<'_, PyAny>>,
+        inertia: Option<&Bound<'_, PyAny>>,
+        convention: &str,
+        joint_type: Option<&Bound<'_, PyAny>>,
+        gravity: Option<&Bound<'_, PyAny>>,
+        armature: Option<&Bound<'_, PyAny>>,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
+        velocity: Option<&Bound<'_, PyAny>>,
+        effort: Option<&Bound<'_, PyAny>>,
+    ) -> NdoResult<Self> {
+        let convention = match convention {
+            "modified" => DhConvention::Modified,
+            "standard" => DhConvention::Standard,
+            other => {
+                return Err(parameter(
+                    "convention",
+                    format!(
+                        "convention = {other:?} is invalid: expected \"modified\" or \"standard\""
+                    ),
+                )
+                .into());
+            }
+        };
+        let inertia = required(inertia, "inertia")?;
+        let common = Common {
+            mass,
+            com,
+            inertia: &inertia,
+            joint_type,
+            gravity,
+            armature,
+            lower,
+            upper,
+            velocity,
+            effort,
+        };
+        let spec = common.spec(|n| {
+            Ok(Frames::Dh {
+                a: table(a, "a", Some(n), &[], false)?.1,
+                alpha: table(alpha, "alpha", Some(n), &[], false)?.1,
+                d: table(d, "d", Some(n), &[], false)?.1,
+                theta: table(theta, "theta", Some(n), &[], false)?.1,
+                convention,
+            })
+        })?;
+        Self::from_spec(spec)
+    }
+
+    /// The number of joints n.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.arm.dof()
+    }
+
+    /// "revolute" or "prismatic" per joint.
+    #[getter]
+    fn joint_type(&self) -> Vec<&'static str> {
+        self.spec
+            .kinds
+            .iter()
+            .map(|k| match k {
+                JointKind::Revolute => "revolute",
+                JointKind::Prismatic => "prismatic",
+            })
+            .collect()
+    }
+
+    /// Body masses, kg, shape (n,).
+    #[getter]
+    fn mass<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.spec.mass)
+    }
+
+    /// Centres of mass in the body frames, m, shape (n, 3).
+    #[getter]
+    fn com<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.spec.dof;
+        Ok(Array2::from_shape_vec((n, 3), self.spec.com.clone())
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+            .into_pyarray(py))
+    }
+
+    /// Rotational inertias about the centres of mass, kg·m², shape (n, 3, 3).
+    #[getter]
+    fn body_inertia<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let n = self.spec.dof;
+        Ok(Array3::from_shape_vec((n, 3, 3), self.spec.inertia.clone())
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+            .into_pyarray(py))
+    }
+
+    /// Gravity in the base frame, m/s², shape (3,).
+    #[getter]
+    fn gravity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.spec.gravity)
+    }
+
+    /// Armature per joint, shape (n,).
+    #[getter]
+    fn armature<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.spec.armature)
+    }
+
+    /// Joint limits as an (n, 4) array of lower, upper, velocity, effort.
+    #[getter]
+    fn limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.spec.dof;
+        let flat: Vec<f64> = self.spec.limits.iter().flatten().copied().collect();
+        Ok(Array2::from_shape_vec((n, 4), flat)
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+            .into_pyarray(py))
+    }
+
+    /// Bounds (lower, upper) on the eigenvalues of M(q) over the position
+    /// limits, sampled and widened (docs/theory.md §9).
+    #[getter]
+    fn inertia_bounds(&self) -> (f64, f64) {
+        dynamics::inertia_bounds(&self.arm)
+    }
+
+    /// M(q), shape (n, n).
+    fn inertia<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        dynamics::inertia(&self.arm, py, theta)
+    }
+
+    /// g(q), the gravity torques, shape (n,).
+    fn gravity_torque<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        dynamics::gravity_torque(&self.arm, py, theta)
+    }
+
+    /// C(q, q̇) q̇, shape (n,).
+    fn coriolis_torque<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        dynamics::velocity_product(&self.arm, py, theta, dtheta, Product::Coriolis)
+    }
+
+    /// Cᵀ(q, q̇) q̇ (the momentum observer's term), shape (n,).
+    fn coriolis_transpose_torque<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        dynamics::velocity_product(&self.arm, py, theta, dtheta, Product::CoriolisTranspose)
+    }
+
+    /// G(q, q̇) = C(q, q̇) q̇ + g(q), shape (n,).
+    fn bias<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        dynamics::velocity_product(&self.arm, py, theta, dtheta, Product::Bias)
+    }
+
+    /// q̈ = M(q)⁻¹ (u + d − G(q, q̇)), shape (n,).
+    #[pyo3(signature = (theta, dtheta, u, d=None))]
+    fn forward_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        d: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        dynamics::forward_dynamics(&self.arm, py, theta, dtheta, u, d)
+    }
+
+    /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) by the Newton–Euler recursion, shape
+    /// (n,).
+    fn inverse_dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+        ddtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        with_serial!(&self.arm, a, N => {
+            let q = finite_vector::<N>(theta, "theta")?;
+            let w = finite_vector::<N>(dtheta, "dtheta")?;
+            let acc = finite_vector::<N>(ddtheta, "ddtheta")?;
+            let tau = crate::convert::finite_result(a.inverse_dynamics(&q, &w, &acc), "tau")?;
+            Ok(array1(py, &tau))
+        }, unreachable_arm())
+    }
+
+    /// Body i's frame in the base frame at q, as a 4×4 homogeneous matrix.
+    fn body_pose<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        body: usize,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        with_serial!(&self.arm, a, N => {
+            let q = finite_vector::<N>(theta, "theta")?;
+            let pose = a.body_pose(&q, body).ok_or_else(|| {
+                parameter("body", format!("body = {body} is invalid: the arm has {N} bodies"))
+            })?;
+            Ok(crate::convert::matrix(py, &pose.to_homogeneous()))
+        }, unreachable_arm())
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PySerialArm>()
+            .is_ok_and(|o| o.get().arm == self.arm)
+    }
+
+    fn __hash__(&self) -> PyResult<isize> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "unhashable type: 'SerialArm'",
+        ))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SerialArm(dof={}, joint_type={:?}, mass={:?})",
+            self.spec.dof,
+            self.joint_type(),
+            self.spec.mass
+        )
+    }
+
+    /// Pickles as the constructor and the arguments it was given.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let s = &slf.get().spec;
+        let n = s.dof;
+        let rows3 = |v: &[f64]| -> PyResult<Bound<'py, PyAny>> {
+            Ok(Array2::from_shape_vec((n, 3), v.to_vec())
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+                .into_pyarray(py)
+                .into_any())
+        };
+        let one = |v: &[f64]| PyArray1::from_slice(py, v).into_any();
+        let column = |k: usize| -> Vec<f64> { s.limits.iter().map(|l| l[k]).collect() };
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("mass", one(&s.mass))?;
+        kwargs.set_item("com", rows3(&s.com)?)?;
+        kwargs.set_item(
+            "inertia",
+            Array3::from_shape_vec((n, 3, 3), s.inertia.clone())
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+                .into_pyarray(py),
+        )?;
+        kwargs.set_item("joint_type", slf.get().joint_type())?;
+        kwargs.set_item("gravity", s.gravity.to_vec())?;
+        kwargs.set_item("armature", one(&s.armature))?;
+        for (k, name) in ["lower", "upper", "velocity", "effort"].iter().enumerate() {
+            kwargs.set_item(*name, one(&column(k)))?;
+        }
+        let cls = slf.get_type();
+        let (ctor, args): (Bound<'py, PyAny>, Bound<'py, PyTuple>) = match &s.frames {
+            Frames::Urdf { axis, xyz, rpy } => (
+                cls.into_any(),
+                PyTuple::new(py, [rows3(axis)?, rows3(xyz)?, rows3(rpy)?])?,
+            ),
+            Frames::Dh {
+                a,
+                alpha,
+                d,
+                theta,
+                convention,
+            } => {
+                kwargs.set_item(
+                    "convention",
+                    match convention {
+                        DhConvention::Modified => "modified",
+                        DhConvention::Standard => "standard",
+                    },
+                )?;
+                (
+                    cls.getattr("from_dh")?,
+                    PyTuple::new(py, [one(a), one(alpha), one(d), one(theta)])?,
+                )
+            }
+        };
+        let rebuild = py.import("ndo._ndo")?.getattr("_rebuild")?;
+        PyTuple::new(
+            py,
+            [rebuild, (ctor, args, kwargs).into_pyobject(py)?.into_any()],
+        )
+    }
+}
+
+fn required<'py>(obj: Option<&Bound<'py, PyAny>>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    obj.filter(|o| !o.is_none()).cloned().ok_or_else(|| {
+        parameter(
+            name,
+            format!("{name} is required: one body inertia per joint, (n, 3, 3) or (n, 6)"),
+        )
+    })
+}
+
+fn unreachable_arm<T>() -> PyResult<T> {
+    Err(pyo3::exceptions::PyTypeError::new_err(
+        "a SerialArm holds a serial chain",
+    ))
+}
