@@ -350,3 +350,28 @@ def test_serial_arm_errors_name_the_argument():
     assert err.value.argument == "certified_dtheta2_max"
     with pytest.raises(ndo.ParameterError):
         ndo.certificate(arm, 50.0, 1.0)
+
+
+def test_simulate_runs_a_serial_arm_and_finds_its_load():
+    arm = ndo_arm(three_joint_chain())
+    load = (0.5, -0.3, 0.8)
+    sim = ndo.simulate(arm, duration=2.0, load=ndo.LoadStep(load, start=0.5), c=40.0)
+    assert sim.theta.shape == sim.d_hat.shape == (2000, 3)
+    assert len(sim.velocity_noise) == 3
+    # Without friction (the default on arms other than the paper's) d is the load alone: none
+    # before t = 0.5 s, the load after.
+    loaded = sim.t > 0.5 + 1e-9
+    assert not sim.d[sim.t < 0.5 - 1e-9].any()
+    np.testing.assert_array_equal(sim.d[loaded], np.tile(load, (loaded.sum(), 1)))
+    settle = 0.5 + 1e-3 + 12.0 * arm.inertia_bounds[1] / 40.0
+    late = sim.t >= settle
+    assert np.abs(sim.d_hat[late] - sim.d[late]).max() < 5e-3 * max(map(abs, load))
+    with pytest.raises(ndo.ParameterError) as err:
+        ndo.simulate(arm, friction=ndo.CoulombViscous.paper())
+    assert err.value.argument == "friction"
+    with pytest.raises(ndo.ParameterError) as err:
+        ndo.simulate(arm, load=ndo.LoadStep((1.0, 2.0)))
+    assert err.value.argument == "load"
+    with pytest.raises(ndo.ParameterError) as err:
+        ndo.simulate(arm, observer=ndo.Observer(ndo.TwoLinkArm.default()))
+    assert err.value.argument == "observer"

@@ -17,6 +17,33 @@ use crate::serial_arm::PySerialArm;
 #[derive(Clone, Copy, PartialEq)]
 pub struct PyTwoLinkArm {
     pub inner: TwoLinkArm<f64>,
+    /// The parameters, as read-only attributes.
+    #[pyo3(get)]
+    j1: f64,
+    #[pyo3(get)]
+    j2: f64,
+    #[pyo3(get)]
+    j3: f64,
+    #[pyo3(get)]
+    x: f64,
+    #[pyo3(get)]
+    g1: f64,
+    #[pyo3(get)]
+    g2: f64,
+}
+
+impl From<TwoLinkArm<f64>> for PyTwoLinkArm {
+    fn from(inner: TwoLinkArm<f64>) -> Self {
+        Self {
+            inner,
+            j1: inner.j1(),
+            j2: inner.j2(),
+            j3: inner.j3(),
+            x: inner.x(),
+            g1: inner.g1(),
+            g2: inner.g2(),
+        }
+    }
 }
 
 #[pymethods]
@@ -24,9 +51,7 @@ impl PyTwoLinkArm {
     #[new]
     #[pyo3(signature = (j1, j2, j3, x, g1=0.0, g2=0.0))]
     fn new(j1: f64, j2: f64, j3: f64, x: f64, g1: f64, g2: f64) -> NdoResult<Self> {
-        Ok(Self {
-            inner: TwoLinkArm::new(j1, j2, j3, x, g1, g2)?,
-        })
+        Ok(TwoLinkArm::new(j1, j2, j3, x, g1, g2)?.into())
     }
 
     /// An arm from physical link parameters (SI units).
@@ -58,42 +83,13 @@ impl PyTwoLinkArm {
             a2,
             g,
         };
-        Ok(Self {
-            inner: TwoLinkArm::from_links(&p)?,
-        })
+        Ok(TwoLinkArm::from_links(&p)?.into())
     }
 
     /// The default arm: a small laboratory arm.
     #[classmethod]
     fn default(_cls: &Bound<'_, PyType>) -> Self {
-        Self {
-            inner: TwoLinkArm::default(),
-        }
-    }
-
-    #[getter]
-    fn j1(&self) -> f64 {
-        self.inner.j1()
-    }
-    #[getter]
-    fn j2(&self) -> f64 {
-        self.inner.j2()
-    }
-    #[getter]
-    fn j3(&self) -> f64 {
-        self.inner.j3()
-    }
-    #[getter]
-    fn x(&self) -> f64 {
-        self.inner.x()
-    }
-    #[getter]
-    fn g1(&self) -> f64 {
-        self.inner.g1()
-    }
-    #[getter]
-    fn g2(&self) -> f64 {
-        self.inner.g2()
+        TwoLinkArm::default().into()
     }
 
     /// The number of joints, 2.

@@ -10,7 +10,7 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
-use crate::convert::{array1, finite_vector, table};
+use crate::convert::{array1, finite_vector, py_repr, table};
 use crate::dispatch::with_serial;
 use crate::dispatch::{AnyArm, MAX_JOINTS, SerialBuilder};
 use crate::dynamics::{self, Product};
@@ -577,13 +577,13 @@ impl PySerialArm {
         ))
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "SerialArm(dof={}, joint_type={:?}, mass={:?})",
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "<SerialArm of {} joints: {}; mass {}>",
             self.spec.dof,
-            self.joint_type(),
-            self.spec.mass
-        )
+            py_repr(py, PyTuple::new(py, self.joint_type())?),
+            py_repr(py, PyTuple::new(py, &self.spec.mass)?)
+        ))
     }
 
     /// Pickles as the constructor and the arguments it was given.
