@@ -16,34 +16,46 @@ use crate::observer::method;
 /// |θ̇2| ≤ dtheta2_max, for a constant disturbance: V = eᵀ J̄(θ) e decays at
 /// least at rate q1/q2 when c > |x| θ̇2m (17), and
 /// ‖e(t)‖ ≤ √(q2/q3) ‖e(0)‖ exp(−q1 t / (2 q2)).
-#[pyclass(name = "Certificate", module = "ndo._ndo", frozen, get_all)]
+#[pyclass(name = "Certificate", module = "ndo._ndo", frozen)]
 #[derive(Clone, Copy)]
 pub struct PyCertificate {
+    inner: Certificate<f64>,
     /// The gain examined.
+    #[pyo3(get)]
     c: f64,
     /// The velocity bound θ̇2m, rad/s.
+    #[pyo3(get)]
     dtheta2_max: f64,
     /// |x| θ̇2m: c must exceed it (17).
+    #[pyo3(get)]
     c_min: f64,
     /// q1 = c − |x| θ̇2m (27).
+    #[pyo3(get)]
     q1: f64,
     /// q2 = max λmax(J̄).
+    #[pyo3(get)]
     q2: f64,
     /// q3 = min λmin(J̄).
+    #[pyo3(get)]
     q3: f64,
     /// Guaranteed decay rate of V, q1/q2 (29), 1/s; 0 if not certified.
+    #[pyo3(get)]
     rate: f64,
     /// Guaranteed decay rate of ‖e‖, q1/(2 q2), 1/s; 0 if not certified.
+    #[pyo3(get)]
     error_rate: f64,
     /// √(q2/q3), the transient factor of the ‖e‖ bound.
+    #[pyo3(get)]
     error_overshoot: f64,
     /// Whether c > |x| θ̇2m.
+    #[pyo3(get)]
     holds: bool,
 }
 
 impl From<Certificate<f64>> for PyCertificate {
     fn from(c: Certificate<f64>) -> Self {
         Self {
+            inner: c,
             c: c.c,
             dtheta2_max: c.dtheta2_max,
             c_min: c.c_min,
@@ -65,11 +77,7 @@ impl PyCertificate {
     /// The bound on ‖e(t)‖ at t seconds after a start at ‖e(0)‖ = e0; inf
     /// if not certified.
     fn error_bound(&self, e0: f64, t: f64) -> f64 {
-        if self.holds {
-            self.error_overshoot * e0 * (-self.error_rate * t).exp()
-        } else {
-            f64::INFINITY
-        }
+        self.inner.error_bound(e0, t)
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
