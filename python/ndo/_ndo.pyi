@@ -17,6 +17,7 @@ from typing import Final, Literal, Self, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import disjoint_base
 
 __version__: Final[str]
 #: The discretizations, default first.
@@ -38,6 +39,7 @@ __all__ = [
     "FILTER_KINDS",
     "MAX_JOINTS",
     "METHODS",
+    "Arm",
     "Certificate",
     "ConcurrentUseError",
     "CoulombViscous",
@@ -72,7 +74,7 @@ __all__ = [
 _Pair: TypeAlias = Sequence[float] | npt.NDArray[np.float64]
 _Joints: TypeAlias = Sequence[float] | npt.NDArray[np.float64]
 _Array: TypeAlias = npt.ArrayLike
-_Arm: TypeAlias = TwoLinkArm | SerialArm
+_Arm: TypeAlias = Arm
 _Method: TypeAlias = Literal["foh", "zoh", "rk4", "euler"]
 _Vector: TypeAlias = npt.NDArray[np.float64]
 _Matrix: TypeAlias = npt.NDArray[np.float64]
@@ -110,8 +112,34 @@ class ConcurrentUseError(NdoError):
     """The object is in use by another call (a run() on another thread,
     which releases the GIL). The object is unchanged."""
 
+@disjoint_base
+class Arm:
+    """The base class of the arms: M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + d for n
+    joints. It has no constructor of its own."""
+
+    @property
+    def dof(self) -> int:
+        """The number of joints n."""
+    @property
+    def inertia_bounds(self) -> tuple[float, float]:
+        """Bounds on M(q)'s eigenvalues over the arm's range."""
+    def inertia(self, theta: _Joints) -> _Matrix:
+        """M(q), shape (n, n)."""
+    def gravity_torque(self, theta: _Joints) -> _Vector:
+        """g(q), shape (n,)."""
+    def coriolis_torque(self, theta: _Joints, dtheta: _Joints) -> _Vector:
+        """C(q, q̇) q̇, shape (n,)."""
+    def coriolis_transpose_torque(self, theta: _Joints, dtheta: _Joints) -> _Vector:
+        """Cᵀ(q, q̇) q̇, shape (n,)."""
+    def bias(self, theta: _Joints, dtheta: _Joints) -> _Vector:
+        """G = C(q, q̇) q̇ + g(q), shape (n,)."""
+    def forward_dynamics(
+        self, theta: _Joints, dtheta: _Joints, u: _Joints, d: _Joints | None = None
+    ) -> _Vector:
+        """q̈ = M(q)⁻¹ (u + d − G), shape (n,); d defaults to zeros."""
+
 @final
-class TwoLinkArm:
+class TwoLinkArm(Arm):
     """A two-link planar arm (eq. 15), θ1 from the horizontal, θ2 relative.
 
     J(θ) = [[j1 + 2x cos θ2, j2 + x cos θ2], [j2 + x cos θ2, j3]], and G adds
@@ -156,34 +184,14 @@ class TwoLinkArm:
     def g1(self) -> float: ...
     @property
     def g2(self) -> float: ...
-    @property
-    def dof(self) -> int:
-        """The number of joints, 2."""
-    @property
-    def inertia_bounds(self) -> tuple[float, float]:
-        """Bounds on J(θ)'s eigenvalues over every θ."""
-    def inertia(self, theta: _Pair) -> _Matrix:
-        """J(θ), shape (2, 2)."""
-    def gravity_torque(self, theta: _Pair) -> _Vector:
-        """The gravity torques g(θ), shape (2,)."""
-    def coriolis_torque(self, theta: _Pair, dtheta: _Pair) -> _Vector:
-        """C(θ, θ̇) θ̇, shape (2,)."""
-    def coriolis_transpose_torque(self, theta: _Pair, dtheta: _Pair) -> _Vector:
-        """Cᵀ(θ, θ̇) θ̇, shape (2,)."""
     def inertia_bar(self, theta: _Pair) -> _Matrix:
         """J̄(θ) of eq. (21), with J = [[1, 1], [0, 1]] J̄ [[1, 0], [1, 1]]."""
-    def bias(self, theta: _Pair, dtheta: _Pair) -> _Vector:
-        """G(θ, θ̇): Coriolis, centripetal and gravity torques, shape (2,)."""
     def coriolis(self, theta: _Pair, dtheta: _Pair) -> _Matrix:
         """C(θ, θ̇) with C θ̇ the velocity part of G and J̇ − 2C skew, (2, 2)."""
-    def forward_dynamics(
-        self, theta: _Pair, dtheta: _Pair, u: _Pair, d: _Pair | None = None
-    ) -> _Vector:
-        """θ̈ = J(θ)⁻¹ (u + d − G(θ, θ̇)), shape (2,); d defaults to 0."""
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
-class SerialArm:
+class SerialArm(Arm):
     """A serial chain of 1 to MAX_JOINTS revolute or prismatic joints with
     URDF's joint frames: joint i sits at xyz[i] turned by rpy[i] in body
     i−1's frame and moves body i about or along axis[i]. mass is (n,), com
@@ -232,9 +240,6 @@ class SerialArm:
     ) -> SerialArm:
         """A chain from a Denavit–Hartenberg table (a, alpha, d, theta per joint)."""
     @property
-    def dof(self) -> int:
-        """The number of joints n."""
-    @property
     def joint_type(self) -> list[str]: ...
     @property
     def mass(self) -> _Vector: ...
@@ -251,23 +256,6 @@ class SerialArm:
     @property
     def limits(self) -> _Matrix:
         """(n, 4): lower, upper, velocity, effort per joint."""
-    @property
-    def inertia_bounds(self) -> tuple[float, float]:
-        """Bounds on M(q)'s eigenvalues over the position limits."""
-    def inertia(self, theta: _Joints) -> _Matrix:
-        """M(q), shape (n, n)."""
-    def gravity_torque(self, theta: _Joints) -> _Vector:
-        """g(q), shape (n,)."""
-    def coriolis_torque(self, theta: _Joints, dtheta: _Joints) -> _Vector:
-        """C(q, q̇) q̇, shape (n,)."""
-    def coriolis_transpose_torque(self, theta: _Joints, dtheta: _Joints) -> _Vector:
-        """Cᵀ(q, q̇) q̇, shape (n,)."""
-    def bias(self, theta: _Joints, dtheta: _Joints) -> _Vector:
-        """G = C(q, q̇) q̇ + g(q), shape (n,)."""
-    def forward_dynamics(
-        self, theta: _Joints, dtheta: _Joints, u: _Joints, d: _Joints | None = None
-    ) -> _Vector:
-        """q̈ = M(q)⁻¹ (u + d − G), shape (n,)."""
     def inverse_dynamics(self, theta: _Joints, dtheta: _Joints, ddtheta: _Joints) -> _Vector:
         """τ = M q̈ + C q̇ + g by Newton–Euler, shape (n,)."""
     def body_pose(self, theta: _Joints, body: int) -> _Matrix:

@@ -1,19 +1,18 @@
 //! `ndo.TwoLinkArm`, and arm arguments.
 
 use ndo_core::{LinkParameters, TwoLinkArm};
-use numpy::{PyArray1, PyArray2};
+use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
+use crate::base_arm::PyArm;
 use crate::convert::{Reduced, finite_result, finite_vector, matrix, py_repr};
 use crate::dispatch::AnyArm;
-use crate::dynamics::{self, Product};
 use crate::errors::NdoResult;
-use crate::serial_arm::PySerialArm;
 
 /// A two-link planar arm with inertia parameters j1, j2, j3, x and gravity
 /// coefficients g1, g2 (eq. 15). J(θ) is positive definite for every θ.
-#[pyclass(name = "TwoLinkArm", module = "ndo._ndo", frozen, eq)]
+#[pyclass(name = "TwoLinkArm", module = "ndo._ndo", extends = PyArm, frozen, eq)]
 #[derive(Clone, Copy, PartialEq)]
 pub struct PyTwoLinkArm {
     pub inner: TwoLinkArm<f64>,
@@ -50,16 +49,23 @@ impl From<TwoLinkArm<f64>> for PyTwoLinkArm {
 impl PyTwoLinkArm {
     #[new]
     #[pyo3(signature = (j1, j2, j3, x, g1=0.0, g2=0.0))]
-    fn new(j1: f64, j2: f64, j3: f64, x: f64, g1: f64, g2: f64) -> NdoResult<Self> {
-        Ok(TwoLinkArm::new(j1, j2, j3, x, g1, g2)?.into())
+    fn new(
+        j1: f64,
+        j2: f64,
+        j3: f64,
+        x: f64,
+        g1: f64,
+        g2: f64,
+    ) -> NdoResult<PyClassInitializer<Self>> {
+        Ok(Self::initializer(TwoLinkArm::new(j1, j2, j3, x, g1, g2)?))
     }
 
     /// An arm from physical link parameters (SI units).
     #[classmethod]
     #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (*, m1, m2, l1, lc1, lc2, i1, i2, a1=0.0, a2=0.0, g=0.0))]
-    fn from_links(
-        _cls: &Bound<'_, PyType>,
+    fn from_links<'py>(
+        cls: &Bound<'py, PyType>,
         m1: f64,
         m2: f64,
         l1: f64,
@@ -70,7 +76,7 @@ impl PyTwoLinkArm {
         a1: f64,
         a2: f64,
         g: f64,
-    ) -> NdoResult<Self> {
+    ) -> NdoResult<Bound<'py, Self>> {
         let p = LinkParameters {
             m1,
             m2,
@@ -83,34 +89,13 @@ impl PyTwoLinkArm {
             a2,
             g,
         };
-        Ok(TwoLinkArm::from_links(&p)?.into())
+        Ok(Self::create(cls.py(), TwoLinkArm::from_links(&p)?)?)
     }
 
     /// The default arm: a small laboratory arm.
     #[classmethod]
-    fn default(_cls: &Bound<'_, PyType>) -> Self {
-        TwoLinkArm::default().into()
-    }
-
-    /// The number of joints, 2.
-    #[getter]
-    fn dof(&self) -> usize {
-        2
-    }
-
-    /// Bounds (lower, upper) on the eigenvalues of J(θ) over every θ.
-    #[getter]
-    fn inertia_bounds(&self) -> (f64, f64) {
-        dynamics::inertia_bounds(&AnyArm::TwoLink(self.inner))
-    }
-
-    /// J(θ), shape (2, 2).
-    fn inertia<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        dynamics::inertia(&AnyArm::TwoLink(self.inner), py, theta)
+    fn default<'py>(cls: &Bound<'py, PyType>) -> PyResult<Bound<'py, Self>> {
+        Self::create(cls.py(), TwoLinkArm::default())
     }
 
     /// J̄(θ) of eq. (21), shape (2, 2).
@@ -124,53 +109,6 @@ impl PyTwoLinkArm {
             py,
             &finite_result(self.inner.inertia_bar(&th), "inertia_bar")?,
         ))
-    }
-
-    /// The gravity torques g(θ), shape (2,).
-    fn gravity_torque<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        dynamics::gravity_torque(&AnyArm::TwoLink(self.inner), py, theta)
-    }
-
-    /// G(θ, θ̇) = C(θ, θ̇) θ̇ + g(θ), shape (2,).
-    fn bias<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        dynamics::velocity_product(
-            &AnyArm::TwoLink(self.inner),
-            py,
-            theta,
-            dtheta,
-            Product::Bias,
-        )
-    }
-
-    /// C(θ, θ̇) θ̇, shape (2,).
-    fn coriolis_torque<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let arm = AnyArm::TwoLink(self.inner);
-        dynamics::velocity_product(&arm, py, theta, dtheta, Product::Coriolis)
-    }
-
-    /// Cᵀ(θ, θ̇) θ̇, shape (2,).
-    fn coriolis_transpose_torque<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let arm = AnyArm::TwoLink(self.inner);
-        dynamics::velocity_product(&arm, py, theta, dtheta, Product::CoriolisTranspose)
     }
 
     /// The Coriolis matrix C(θ, θ̇), shape (2, 2).
@@ -188,19 +126,6 @@ impl PyTwoLinkArm {
         ))
     }
 
-    /// θ̈ = J(θ)⁻¹ (u + d − G(θ, θ̇)), shape (2,).
-    #[pyo3(signature = (theta, dtheta, u, d=None))]
-    fn forward_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        u: &Bound<'py, PyAny>,
-        d: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        dynamics::forward_dynamics(&AnyArm::TwoLink(self.inner), py, theta, dtheta, u, d)
-    }
-
     fn __repr__(&self, py: Python<'_>) -> String {
         self.repr(py)
     }
@@ -215,6 +140,15 @@ impl PyTwoLinkArm {
 }
 
 impl PyTwoLinkArm {
+    /// The object for `inner`, with its `Arm` base.
+    pub fn initializer(inner: TwoLinkArm<f64>) -> PyClassInitializer<Self> {
+        PyClassInitializer::from(PyArm::of(AnyArm::TwoLink(inner))).add_subclass(Self::from(inner))
+    }
+
+    fn create(py: Python<'_>, inner: TwoLinkArm<f64>) -> PyResult<Bound<'_, Self>> {
+        Bound::new(py, Self::initializer(inner))
+    }
+
     /// `TwoLinkArm(j1=..., ...)`, exact enough to rebuild the arm.
     pub fn repr(&self, py: Python<'_>) -> String {
         let a = &self.inner;
@@ -232,10 +166,7 @@ impl PyTwoLinkArm {
 
 /// An `arm` argument as the core's arm.
 pub fn arm_argument(obj: &Bound<'_, PyAny>) -> PyResult<AnyArm> {
-    if let Ok(a) = obj.cast::<PyTwoLinkArm>() {
-        return Ok(AnyArm::TwoLink(a.get().inner));
-    }
-    if let Ok(a) = obj.cast::<PySerialArm>() {
+    if let Ok(a) = obj.cast::<PyArm>() {
         return Ok(a.get().arm.clone());
     }
     Err(pyo3::exceptions::PyTypeError::new_err(format!(

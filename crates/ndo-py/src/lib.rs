@@ -4,10 +4,10 @@
 //! maps errors to Python exceptions; every model equation lives in ndo-core.
 
 mod arm;
+mod base_arm;
 mod certificate;
 mod convert;
 mod dispatch;
-mod dynamics;
 mod errors;
 mod filter;
 mod friction;
@@ -23,6 +23,8 @@ mod sim;
 mod ndo_module {
     #[pymodule_export]
     use super::arm::PyTwoLinkArm;
+    #[pymodule_export]
+    use super::base_arm::PyArm;
     #[pymodule_export]
     use super::certificate::{PyCertificate, certificate, stability_limit};
     #[pymodule_export]

@@ -10,10 +10,10 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
+use crate::base_arm::PyArm;
 use crate::convert::{array1, finite_vector, py_repr, table};
 use crate::dispatch::with_serial;
 use crate::dispatch::{AnyArm, MAX_JOINTS, SerialBuilder};
-use crate::dynamics::{self, Product};
 use crate::errors::{NdoResult, parameter};
 
 /// Where the joint frames come from.
@@ -263,19 +263,17 @@ impl Common<'_, '_> {
 /// Raises ParameterError naming the argument and joint for a bad value,
 /// including a joint that moves nothing (M(q) singular) and an inertia
 /// that violates the triangle inequality.
-#[pyclass(name = "SerialArm", module = "ndo._ndo", frozen)]
+#[pyclass(name = "SerialArm", module = "ndo._ndo", extends = PyArm, frozen)]
 pub struct PySerialArm {
-    pub arm: AnyArm,
     spec: Arc<SerialSpec>,
 }
 
 impl PySerialArm {
-    fn from_spec(spec: SerialSpec) -> NdoResult<Self> {
+    fn from_spec(spec: SerialSpec) -> NdoResult<PyClassInitializer<Self>> {
         let arm = AnyArm::serial(spec.dof, &spec)?;
-        Ok(Self {
-            arm,
+        Ok(PyClassInitializer::from(PyArm::of(arm)).add_subclass(Self {
             spec: Arc::new(spec),
-        })
+        }))
     }
 }
 
@@ -301,7 +299,7 @@ impl PySerialArm {
         upper: Option<&Bound<'_, PyAny>>,
         velocity: Option<&Bound<'_, PyAny>>,
         effort: Option<&Bound<'_, PyAny>>,
-    ) -> NdoResult<Self> {
+    ) -> NdoResult<PyClassInitializer<Self>> {
         let inertia = required(inertia, "inertia")?;
         let common = Common {
             mass,
@@ -342,8 +340,8 @@ impl PySerialArm {
         joint_type=None, gravity=None, armature=None, lower=None, upper=None, velocity=None,
         effort=None
     ))]
-    fn from_dh(
-        _cls: &Bound<'_, PyType>,
+    fn from_dh<'py>(
+        cls: &Bound<'py, PyType>,
         a: &Bound<'_, PyAny>,
         alpha: &Bound<'_, PyAny>,
         d: &Bound<'_, PyAny>,
@@ -359,7 +357,7 @@ impl PySerialArm {
         upper: Option<&Bound<'_, PyAny>>,
         velocity: Option<&Bound<'_, PyAny>>,
         effort: Option<&Bound<'_, PyAny>>,
-    ) -> NdoResult<Self> {
+    ) -> NdoResult<Bound<'py, Self>> {
         let convention = match convention {
             "modified" => DhConvention::Modified,
             "standard" => DhConvention::Standard,
@@ -395,13 +393,7 @@ impl PySerialArm {
                 convention,
             })
         })?;
-        Self::from_spec(spec)
-    }
-
-    /// The number of joints n.
-    #[getter]
-    fn dof(&self) -> usize {
-        self.arm.dof()
+        Ok(Bound::new(cls.py(), Self::from_spec(spec)?)?)
     }
 
     /// "revolute" or "prismatic" per joint.
@@ -463,84 +455,16 @@ impl PySerialArm {
             .into_pyarray(py))
     }
 
-    /// Bounds (lower, upper) on the eigenvalues of M(q) over the position
-    /// limits, sampled and widened (docs/theory.md §9).
-    #[getter]
-    fn inertia_bounds(&self) -> (f64, f64) {
-        dynamics::inertia_bounds(&self.arm)
-    }
-
-    /// M(q), shape (n, n).
-    fn inertia<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        dynamics::inertia(&self.arm, py, theta)
-    }
-
-    /// g(q), the gravity torques, shape (n,).
-    fn gravity_torque<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        dynamics::gravity_torque(&self.arm, py, theta)
-    }
-
-    /// C(q, q̇) q̇, shape (n,).
-    fn coriolis_torque<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        dynamics::velocity_product(&self.arm, py, theta, dtheta, Product::Coriolis)
-    }
-
-    /// Cᵀ(q, q̇) q̇ (the momentum observer's term), shape (n,).
-    fn coriolis_transpose_torque<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        dynamics::velocity_product(&self.arm, py, theta, dtheta, Product::CoriolisTranspose)
-    }
-
-    /// G(q, q̇) = C(q, q̇) q̇ + g(q), shape (n,).
-    fn bias<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        dynamics::velocity_product(&self.arm, py, theta, dtheta, Product::Bias)
-    }
-
-    /// q̈ = M(q)⁻¹ (u + d − G(q, q̇)), shape (n,).
-    #[pyo3(signature = (theta, dtheta, u, d=None))]
-    fn forward_dynamics<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        u: &Bound<'py, PyAny>,
-        d: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        dynamics::forward_dynamics(&self.arm, py, theta, dtheta, u, d)
-    }
-
     /// τ = M(q) q̈ + C(q, q̇) q̇ + g(q) by the Newton–Euler recursion, shape
     /// (n,).
     fn inverse_dynamics<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         py: Python<'py>,
         theta: &Bound<'py, PyAny>,
         dtheta: &Bound<'py, PyAny>,
         ddtheta: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        with_serial!(&self.arm, a, N => {
+        with_serial!(&slf.as_super().get().arm, a, N => {
             let q = finite_vector::<N>(theta, "theta")?;
             let w = finite_vector::<N>(dtheta, "dtheta")?;
             let acc = finite_vector::<N>(ddtheta, "ddtheta")?;
@@ -551,12 +475,12 @@ impl PySerialArm {
 
     /// Body i's frame in the base frame at q, as a 4×4 homogeneous matrix.
     fn body_pose<'py>(
-        &self,
+        slf: &Bound<'py, Self>,
         py: Python<'py>,
         theta: &Bound<'py, PyAny>,
         body: usize,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        with_serial!(&self.arm, a, N => {
+        with_serial!(&slf.as_super().get().arm, a, N => {
             let q = finite_vector::<N>(theta, "theta")?;
             let pose = a.body_pose(&q, body).ok_or_else(|| {
                 parameter("body", format!("body = {body} is invalid: the arm has {N} bodies"))
@@ -565,10 +489,10 @@ impl PySerialArm {
         }, unreachable_arm())
     }
 
-    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+    fn __eq__(slf: &Bound<'_, Self>, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PySerialArm>()
-            .is_ok_and(|o| o.get().arm == self.arm)
+            .is_ok_and(|o| o.as_super().get().arm == slf.as_super().get().arm)
     }
 
     fn __hash__(&self) -> PyResult<isize> {
