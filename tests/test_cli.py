@@ -4,6 +4,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -182,7 +183,7 @@ def test_bad_logs_exit_2_name_the_position_and_write_nothing(tmp_path, capsys, a
 
 
 def test_a_bad_row_deep_in_a_long_log_leaves_no_output(tmp_path, capsys, arm_file, sim_log):
-    lines = open(sim_log).read().splitlines()
+    lines = Path(sim_log).read_text().splitlines()
     lines[1500] = lines[1500].replace(",", ",x", 1)
     log = tmp_path / "log.csv"
     log.write_text("\n".join(lines) + "\n")

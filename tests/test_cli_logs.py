@@ -6,6 +6,7 @@ messages that say what is wrong."""
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -224,8 +225,8 @@ def test_a_byte_order_mark_is_accepted_in_the_log_and_the_arm_file(tmp_path, cap
     plain = tmp_path / "plain.csv"
     assert main(["estimate", log, "--arm", arm_file, "-q", "-o", str(plain)]) == 0
     bom_log, bom_arm = tmp_path / "bom.csv", tmp_path / "bom.toml"
-    bom_log.write_bytes(b"\xef\xbb\xbf" + open(log, "rb").read())
-    bom_arm.write_bytes(b"\xef\xbb\xbf" + open(arm_file, "rb").read())
+    bom_log.write_bytes(b"\xef\xbb\xbf" + Path(log).read_bytes())
+    bom_arm.write_bytes(b"\xef\xbb\xbf" + Path(arm_file).read_bytes())
     out = tmp_path / "out.csv"
     assert main(["estimate", str(bom_log), "--arm", str(bom_arm), "-q", "-o", str(out)]) == 0
     assert out.read_bytes() == plain.read_bytes()
@@ -236,7 +237,7 @@ def test_a_byte_that_is_not_utf8_is_located(tmp_path, capsys, arm_file, where):
     log = tmp_path / "log.csv"
     write_log(log, columns(uniform_t(6000)))
     arm = tmp_path / "arm.toml"
-    arm.write_bytes(open(arm_file, "rb").read())
+    arm.write_bytes(Path(arm_file).read_bytes())
     if where == "arm file":
         arm.write_bytes(arm.read_bytes().replace(b"j3 =", b"j3 = 0.02 # \xe9\nj4 ="))
         expected = "arm.toml:4: not UTF-8 text (byte 0xe9 at column 13)"

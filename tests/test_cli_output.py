@@ -9,6 +9,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -83,19 +84,19 @@ def test_an_output_that_is_an_input_is_refused(
         "arm": arm_file,
         "arm link": "link",
     }[spelling]
-    before = {p: open(p, "rb").read() for p in (log, arm_file)}
+    before = {p: Path(p).read_bytes() for p in (log, arm_file)}
     assert main(["estimate", "log.csv", "--arm", arm_file, "-o", out]) == 2
     err = capsys.readouterr().err
     assert f"-o {out} is the " in err and "does not overwrite its input" in err
-    assert {p: open(p, "rb").read() for p in (log, arm_file)} == before
+    assert {p: Path(p).read_bytes() for p in (log, arm_file)} == before
     assert not temp_files(tmp_path)
 
 
 def test_simulate_refuses_to_overwrite_its_arm_file(tmp_path, capsys, arm_file):
-    before = open(arm_file, "rb").read()
+    before = Path(arm_file).read_bytes()
     assert main(["simulate", "--arm", arm_file, "--duration", "0.1", "-o", arm_file]) == 2
     assert "is the arm file" in capsys.readouterr().err
-    assert open(arm_file, "rb").read() == before
+    assert Path(arm_file).read_bytes() == before
 
 
 # --- the output goes where the user pointed -----------------------------------------------
@@ -286,16 +287,16 @@ def test_a_closed_pipe_ends_quietly_with_status_141(tmp_path, arm_file):
     scratch = tmp_path / "tmp"
     scratch.mkdir()
     env = dict(os.environ, TMPDIR=str(scratch))
-    child = subprocess.Popen(
+    with subprocess.Popen(
         [sys.executable, "-m", "ndo", "estimate", log, "--arm", arm_file],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         env=env,
-    )
-    assert child.stdout.readline() == b"t,d1_hat,d2_hat\n"
-    child.stdout.close()  # as `| head -1` does
-    status = child.wait(timeout=120)
-    err = child.stderr.read().decode()
+    ) as child:
+        assert child.stdout.readline() == b"t,d1_hat,d2_hat\n"
+        child.stdout.close()  # as `| head -1` does
+        status = child.wait(timeout=120)
+        err = child.stderr.read().decode()
     assert status == 141, err
     assert "Traceback" not in err and "Exception" not in err and "error" not in err
     assert os.listdir(scratch) == []
@@ -325,19 +326,19 @@ def test_a_signal_leaves_the_old_output_and_no_temp_file(tmp_path, log, arm_file
         "from ndo.cli import main\n"
         "sys.exit(main(sys.argv[1:]))\n"
     )
-    child = subprocess.Popen(
+    with subprocess.Popen(
         [sys.executable, "-c", code, "estimate", "-", "--arm", arm_file, "-o", str(out)],
         stdin=subprocess.PIPE,
         stderr=subprocess.PIPE,
-    )
-    with open(log, "rb") as f:
-        child.stdin.write(f.read(50_000))  # the header and some rows; more may come
-    child.stdin.flush()
-    _wait_for_temp_file(tmp_path, child)
-    child.send_signal(signum)
-    assert child.wait(timeout=60) == status
-    child.stdin.close()
-    err = child.stderr.read().decode()
+    ) as child:
+        with open(log, "rb") as f:
+            child.stdin.write(f.read(50_000))  # the header and some rows; more may come
+        child.stdin.flush()
+        _wait_for_temp_file(tmp_path, child)
+        child.send_signal(signum)
+        assert child.wait(timeout=60) == status
+        child.stdin.close()
+        err = child.stderr.read().decode()
     assert "Traceback" not in err and "error" not in err
     assert out.read_text() == "old output\n"
     assert not temp_files(tmp_path)
@@ -345,17 +346,17 @@ def test_a_signal_leaves_the_old_output_and_no_temp_file(tmp_path, log, arm_file
 
 def test_sigterm_is_handled_by_the_entry_point(tmp_path, log, arm_file):
     out = tmp_path / "out.csv"
-    child = subprocess.Popen(
+    with subprocess.Popen(
         [sys.executable, "-m", "ndo", "estimate", "-", "--arm", arm_file, "-o", str(out)],
         stdin=subprocess.PIPE,
         stderr=subprocess.PIPE,
-    )
-    child.stdin.write(b"t,theta1,theta2,dtheta1,dtheta2,u1,u2\n0,0,0,0,0,0,0\n")
-    child.stdin.flush()
-    _wait_for_temp_file(tmp_path, child)
-    child.terminate()
-    assert child.wait(timeout=60) == 143
-    child.stdin.close()
+    ) as child:
+        child.stdin.write(b"t,theta1,theta2,dtheta1,dtheta2,u1,u2\n0,0,0,0,0,0,0\n")
+        child.stdin.flush()
+        _wait_for_temp_file(tmp_path, child)
+        child.terminate()
+        assert child.wait(timeout=60) == 143
+        child.stdin.close()
     assert not out.exists() and not temp_files(tmp_path)
 
 
