@@ -35,7 +35,7 @@ import ndo
 
 RTOL = 1e-10
 
-# LinkParameters::DEFAULT in crates/ndo-core/src/two_link.rs, copied here as literals so that
+# LinkParameters::DEFAULT in crates/ndo-core/src/two_link/arm.rs, copied here as literals so that
 # the reference does not come from the code under test.
 DEFAULT_LINKS = {
     "m1": 1.2,

@@ -45,6 +45,13 @@ def test_nothing_names_the_design_notes():
     assert not hits, hits
 
 
+def bases(p: Path) -> list[Path]:
+    """Where a path named in p may start: the repository, or (as Rust code
+    names its files, `tests/common/panda.rs`) the crate that holds p."""
+    crates = [d for d in p.parents if d.is_relative_to(ROOT) and (d / "Cargo.toml").is_file()]
+    return [ROOT, *crates[:1]]
+
+
 def test_every_named_path_exists():
     missing = []
     for p in project_files():
@@ -55,7 +62,7 @@ def test_every_named_path_exists():
                 name = m.group(1).rstrip(".")
                 if any(ch in name for ch in "*{}") or "..." in name:
                     continue
-                if not (ROOT / name).exists():
+                if not any((base / name).exists() for base in bases(p)):
                     missing.append(f"{p.relative_to(ROOT)}:{n}: {name}")
     assert not missing, missing
 
