@@ -411,9 +411,9 @@ def test_the_figure_names_the_simulated_run(tmp_path, monkeypatch):
     seen = []
     draw = plotting.simulation
 
-    def spy(sim, path=None, scenario=None, **kwargs):
-        seen.append(plotting.describe(scenario))
-        return draw(sim, path, scenario, **kwargs)
+    def spy(sim, **kwargs):
+        seen.append(plotting.describe(sim))
+        return draw(sim, **kwargs)
 
     monkeypatch.setattr(plotting, "simulation", spy)
     argv = ["simulate", "-o", str(tmp_path / "s.csv"), "--figure", str(tmp_path / "s.svg")]
@@ -421,8 +421,8 @@ def test_the_figure_names_the_simulated_run(tmp_path, monkeypatch):
     argv += ["--noise", "0.01", "--filter", "lowpass:40"]
     assert main(argv) == 0
     assert seen == [
-        "c = 2 (zoh), velocity noise 0.01 rad/s RMS, first-order low-pass velocity filter "
-        "at 40 Hz, compensation on"
+        "c = 2 (zoh), h = 1 ms, velocity noise 0.01 rad/s RMS, first-order low-pass velocity "
+        "filter at 40 Hz, compensation on"
     ]
     assert (tmp_path / "s.svg").read_text().lstrip().startswith("<?xml")
 

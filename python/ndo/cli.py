@@ -348,15 +348,10 @@ def _same_path(a: str, b: str) -> bool:
 def _render_figure(plotting: Any, sim: ndo.SimResult, target: OutputTarget, fmt: str) -> None:
     import matplotlib
 
-    scenario = plotting.RunInfo(
-        c=sim.c,
-        method=sim.method,
-        compensation=sim.compensation,
-        noise_std=sim.velocity_noise,
-        velocity_filter=sim.velocity_filter,
-    )
     try:
-        fig = plotting.simulation(sim, None, scenario=scenario)
+        # A plain Figure, never pyplot: saving it needs no backend, so the
+        # command writes figures headless without selecting one.
+        fig = plotting.simulation(sim)
         with matplotlib.rc_context(plotting.STYLE):
             fig.savefig(target.file, format=fmt)
     except OSError as err:

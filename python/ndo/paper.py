@@ -82,7 +82,7 @@ def _scenario(
     friction = np.abs(sim.d).max(axis=0)
     links = [
         LinkMetrics(float(rms[i] / friction[i]), float(peak[i] / friction[i]), float(friction[i]))
-        for i in range(2)
+        for i in range(len(friction))
     ]
     ss = ndo.steady_state_error(sim.theta_ref, sim.theta)
     return Scenario(c, method, comp, noise, filt, links, [float(x) for x in ss])
@@ -133,7 +133,7 @@ def run(out_dir: str, stdout: IO[str] | None = None, stderr: IO[str] | None = No
         ("c=1, noisy + filter", "figs_8_11_uncompensated", "figs_8_11_compensated"),
     ):
         a, b = metrics.scenarios[off].steady_state_error, metrics.scenarios[on].steady_state_error
-        metrics.compensation_ratio[label] = [a[i] / b[i] for i in range(2)]
+        metrics.compensation_ratio[label] = [x / y for x, y in zip(a, b, strict=True)]
 
     stage("[3/4] the four discretizations over c (same recorded run)", stderr)
     base = sims["figs_3_6"]
@@ -153,7 +153,7 @@ def run(out_dir: str, stdout: IO[str] | None = None, stderr: IO[str] | None = No
             d_hat = obs.run(base.theta, base.dtheta_measured, base.u)
             rms, _ = ndo.estimate_error(base.t, base.d, d_hat, t0=SETTLE)
             if c in C_SWEEP:
-                table[method].append([float(rms[i] / peak[i]) for i in range(2)])
+                table[method].append([float(r / p) for r, p in zip(rms, peak, strict=True)])
             if c == COMPARE_C:
                 traces[method] = d_hat
             limits[method][f"{c:g}"] = obs.max_stable_dt
@@ -178,7 +178,7 @@ def run(out_dir: str, stdout: IO[str] | None = None, stderr: IO[str] | None = No
             "For the figures: pip install 'ndo[plot]'\n"
         )
     else:
-        for name in plotting.paper_figures(out_dir, sims, base, traces, metrics):
+        for name in plotting.paper_figures(out_dir, sims, traces, metrics.discretizations):
             stderr.write(f"  wrote {name}\n")
     print_table(metrics, stdout)
     stdout.write(f"\nmetrics: {path}\n")
@@ -217,7 +217,8 @@ def print_table(m: PaperMetrics, out: IO[str]) -> None:
             )
     out.write("\nSteady-state error without / with compensation:\n")
     for label, ratio in m.compensation_ratio.items():
-        out.write(f"  {label:<22} link 1: {ratio[0]:7.1f}x   link 2: {ratio[1]:7.1f}x\n")
+        links = "   ".join(f"link {i + 1}: {r:7.1f}x" for i, r in enumerate(ratio))
+        out.write(f"  {label:<22} {links}\n")
     d = m.discretizations
     out.write(
         f"\nDiscretizations at 1 kHz, RMS error (link 1) vs c "
