@@ -11,6 +11,7 @@ import ndo
 from ndo import armfile
 from ndo.cli import build_parser, main
 from ndo.errors import FileError
+from ndo.settings import ObserverSettings
 
 NAMES = ("t", "theta1", "theta2", "dtheta1", "dtheta2", "u1", "u2")
 ARM = (
@@ -92,16 +93,29 @@ def test_without_a_guard_the_summary_says_so(tmp_path, capsys):
     "text, value", [("10", (10.0, 10.0)), ("10,5", (10.0, 5.0)), ("inf,2", (np.inf, 2.0))]
 )
 def test_per_joint_flags_take_one_number_or_two(text, value):
+    # How many values a flag needs is the arm's joint count, known once the
+    # arm is read: here the two-link arm's.
     args = build_parser().parse_args(["estimate", "log.csv", "--arm", "a.toml", "--u-max", text])
-    assert args.u_max == value
+    arm_file = armfile.ArmFile("a.toml", ndo.TwoLinkArm.default())
+    assert ObserverSettings.resolve(args, arm_file).u_max.value == value
 
 
-@pytest.mark.parametrize("text", ["1,2,3", "ten", ""])
+@pytest.mark.parametrize("text", ["ten", "", "1,,2"])
 def test_bad_per_joint_flags_are_usage_errors(text, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["estimate", "log.csv", "--arm", "a.toml", "--dtheta-max", text])
     assert exit_.value.code == 2
     assert "--dtheta-max" in capsys.readouterr().err
+
+
+def test_a_per_joint_flag_needs_one_value_or_one_per_joint_of_the_arm(tmp_path, capsys):
+    log = write_log(tmp_path / "log.csv")
+    status, captured = estimate(capsys, log, arm_with(tmp_path), "--dtheta-max", "1,2,3")
+    assert status == 2
+    assert captured.err == (
+        "ndo estimate: error: --dtheta-max 1,2,3: 3 values given for an arm of 2 joints: "
+        "give one (for every joint) or 2, one per joint\n"
+    )
 
 
 BAD_KEYS = {

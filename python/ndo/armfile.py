@@ -18,7 +18,7 @@ g2 = 0.0         # optional
 c = 50.0
 method = "foh"
 u_max = [10.0, 5.0]     # the guard, off by default: |u_i| beyond it is rejected
-dtheta_max = 20.0       # one number for every joint, or one per joint; inf: no limit
+dtheta_max = 20.0       # one number for every joint, or a list of one per joint; inf: no limit
 dt_ratio_max = 3.0      # a step more than 3 times away from the nominal h is rejected
 on_fault = "raise"      # or "hold": hold the estimate over a rejected row
 ```
@@ -41,6 +41,7 @@ except ModuleNotFoundError:  # Python 3.10
 
 import ndo
 from ndo.errors import FileError, not_utf8
+from ndo.joints import joint_count, joints_text
 
 ARM_KEYS = {"j1": True, "j2": True, "j3": True, "x": True, "g1": False, "g2": False}
 LINK_KEYS = {
@@ -136,18 +137,21 @@ def _number(path: str, loc: _Locator, table: str, key: str, value: object) -> fl
     return float(value)
 
 
-def _per_joint(path: str, loc: _Locator, key: str, value: object) -> tuple[float, float]:
-    """A per-joint limit: one number for both joints, or a list of two."""
+def _per_joint(path: str, loc: _Locator, key: str, value: object, n: int) -> tuple[float, ...]:
+    """A per-joint limit of an n-joint arm: one number for every joint, or a
+    list of n."""
     if isinstance(value, list):
-        if len(value) != 2:
+        if len(value) != n:
             line, col = loc.key("observer", key)
             raise FileError(
-                path, line, col, f"[observer] {key} must list 2 numbers, got {len(value)}"
+                path,
+                line,
+                col,
+                f"[observer] {key} must list {n} numbers (one per joint: the arm has "
+                f"{joints_text(n)}) or be one number for every joint, got a list of {len(value)}",
             )
-        a, b = (_number(path, loc, "observer", key, v) for v in value)
-        return a, b
-    v = _number(path, loc, "observer", key, value)
-    return v, v
+        return tuple(_number(path, loc, "observer", key, v) for v in value)
+    return (_number(path, loc, "observer", key, value),) * n
 
 
 def _check_keys(
@@ -236,7 +240,7 @@ def load(path: str) -> ArmFile:
         line, col = entry.line, entry.column
         parsed: Any
         if key in PER_JOINT:
-            parsed = _per_joint(path, loc, key, entry.value)
+            parsed = _per_joint(path, loc, key, entry.value, joint_count(arm))
         elif key in ("c", "dt_ratio_max"):
             parsed = _number(path, loc, "observer", key, entry.value)
         else:

@@ -13,6 +13,7 @@ import shutil
 import sys
 import tempfile
 from contextlib import ExitStack
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -20,6 +21,7 @@ import numpy as np
 import ndo
 from ndo.errors import FileError, OptionError, OutputError
 from ndo.human import number
+from ndo.joints import joint_count, joints_text, numbered, parse_numbers, per_joint
 from ndo.output import STDOUT, OutputTarget
 from ndo.signals import EXIT_SIGINT, EXIT_SIGPIPE, EXIT_SIGTERM, Terminated, terminate_as_exception
 
@@ -30,10 +32,13 @@ EXAMPLES = {
         "  ndo estimate log.csv --arm arm.toml -o friction.csv\n"
         "  ndo estimate log.csv --arm arm.toml --c 5 --filter butterworth:30 > friction.csv\n"
         "  ndo estimate - --arm arm.toml --u-max 20,10 --on-fault hold -o - < log.csv\n\n"
-        "LOG.csv (- for stdin) has a header with at least t, theta1, theta2, dtheta1,\n"
-        "dtheta2, u1, u2 (s, rad, rad/s, input units); row k's u is the input applied\n"
-        "from t_k to t_{k+1}. The output has columns t, d1_hat, d2_hat, one row per\n"
-        "input row, in the convention J θ̈ + G = u + d (friction is negative when θ̇ > 0).\n"
+        "LOG.csv (- for stdin) has a header with at least t and, per joint i of the arm,\n"
+        "theta<i>, dtheta<i> and u<i> (s, rad, rad/s, input units; t, theta1, theta2,\n"
+        "dtheta1, dtheta2, u1, u2 for a two-link arm); row k's u is the input applied\n"
+        "from t_k to t_{k+1}. The output has columns t, d1_hat, d2_hat, ..., one per\n"
+        "joint, one row per input row, in the convention J θ̈ + G = u + d (friction is\n"
+        "negative when θ̇ > 0). --u-max and --dtheta-max take one value for every joint\n"
+        "or one per joint.\n"
         "Without --c or [observer] c the gain is c = 50 (the paper's simulation).\n\n"
         "t is uniform if every step is within a relative 1e-6 of the mean step; then\n"
         "every row uses that h. Otherwise every row uses its own step and the nominal\n"
@@ -54,7 +59,9 @@ EXAMPLES = {
         "  ndo simulate -o sim.csv --noise 0.05 --filter butterworth:20 --c 1 --figure sim.png\n"
         "  ndo simulate -o sim.csv --load 2.0:0.1,0.0   # a 0.1 N·m load on link 1 from t = 2 s\n\n"
         "The CSV is in the format ndo estimate reads, with the true disturbance\n"
-        "(d1, d2), the estimate (d1_hat, d2_hat) and the references as extra columns."
+        "(d1, d2, ...), the estimate (d1_hat, d2_hat, ...) and the references as extra\n"
+        "columns, one of each per joint. --amplitude, --period and --load's torque take\n"
+        "one value for every joint or one per joint."
     ),
 }
 
@@ -86,13 +93,13 @@ def _number(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
 
 
-def _per_joint(text: str) -> tuple[float, float]:
-    """U for every joint, or U1,U2; inf for no limit."""
-    parts = text.split(",")
-    if len(parts) not in (1, 2):
-        raise argparse.ArgumentTypeError(f"{text!r}: expected one number or two (U1,U2)")
-    values = [_number(p) for p in parts]
-    return (values[0], values[-1])
+def _numbers(text: str) -> tuple[float, ...]:
+    """U for every joint, or U1,U2,... one per joint; inf for no limit. How
+    many values the arm needs is checked once the arm is known."""
+    try:
+        return parse_numbers(text)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def _count(text: str) -> int:
@@ -114,21 +121,38 @@ def _filter(text: str):
         raise argparse.ArgumentTypeError(str(err)) from None
 
 
-def _load(text: str) -> ndo.LoadStep:
-    """START:TAU1,TAU2 or START:END:TAU1,TAU2."""
+@dataclass(frozen=True)
+class LoadSpec:
+    """--load START[:END]:TAU[,TAU2,...]: a load torque, one for every joint
+    or one per joint, from START to END (inf: to the end)."""
+
+    start: float
+    end: float
+    torque: tuple[float, ...]
+    text: str  # as given
+
+    def step(self, n: int) -> ndo.LoadStep:
+        """The load on an n-joint arm."""
+        try:
+            return ndo.LoadStep(per_joint(self.torque, n), start=self.start, end=self.end)
+        except (ValueError, ndo.NdoError) as err:
+            raise OptionError(f"--load {self.text}: {err}") from None
+
+
+def _load(text: str) -> LoadSpec:
+    """START:TAU[,TAU2,...] or START:END:TAU[,TAU2,...]."""
     parts = text.split(":")
     try:
         torque = tuple(float(x) for x in parts[-1].split(","))
         times = [float(x) for x in parts[:-1]]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"--load {text!r}: expected START:TAU1,TAU2") from None
-    if len(torque) != 2 or len(times) not in (1, 2):
-        raise argparse.ArgumentTypeError(f"--load {text!r}: expected START[:END]:TAU1,TAU2")
+        raise argparse.ArgumentTypeError(
+            f"--load {text!r}: expected START[:END]:TAU[,TAU2,...] (numbers)"
+        ) from None
+    if len(times) not in (1, 2):
+        raise argparse.ArgumentTypeError(f"--load {text!r}: expected START[:END]:TAU[,TAU2,...]")
     end = times[1] if len(times) == 2 else math.inf
-    try:
-        return ndo.LoadStep(torque, start=times[0], end=end)
-    except ndo.NdoError as err:
-        raise argparse.ArgumentTypeError(f"--load {text!r}: {err}") from None
+    return LoadSpec(times[0], end, torque, text)
 
 
 def _paper(args: argparse.Namespace) -> int:
@@ -200,6 +224,7 @@ def _certify(args: argparse.Namespace) -> int:
 
     spec = armfile.load(args.arm)
     arm = spec.arm
+    _two_link_only(arm, args.arm, "ndo certify: the certificate (eqs. 17, 23-29) is the paper's")
     w = args.dtheta2_max
     if args.rate is not None:
         c = ndo.design_gain(arm, w, args.rate)
@@ -238,10 +263,43 @@ def _certify(args: argparse.Namespace) -> int:
     return 0
 
 
-SIMULATION_COLUMNS = (
-    "t,theta1,theta2,dtheta1,dtheta2,u1,u2,d1,d2,d1_hat,d2_hat,"
-    "theta1_ref,theta2_ref,dtheta1_true,dtheta2_true\n"
-)
+def simulation_columns(n: int) -> list[str]:
+    """The columns of ndo simulate's CSV for an n-joint arm: the log ndo
+    estimate reads, then the truth."""
+    log = ["t", *numbered("theta", n), *numbered("dtheta", n), *numbered("u", n)]
+    truth = [*numbered("d", n), *numbered("d", n, "_hat")]
+    return [*log, *truth, *numbered("theta", n, "_ref"), *numbered("dtheta", n, "_true")]
+
+
+#: The default reference of ndo simulate: a square wave per joint, amplitude
+#: (rad) and period (s), for the two joints of the paper's arm.
+DEFAULT_AMPLITUDE = (0.5, 0.3)
+DEFAULT_PERIOD = (4.0, 3.0)
+
+
+def _two_link_only(arm: Any, path: str | None, what: str) -> None:
+    """Refuses an arm that is not a two-link arm, for what only those have."""
+    if not isinstance(arm, ndo.TwoLinkArm):
+        n = joint_count(arm)
+        raise FileError(
+            path or "the arm",
+            None,
+            None,
+            f"{what} for two-link arms only; this arm has {joints_text(n)}",
+        )
+
+
+def _per_joint_option(
+    option: str, given: tuple[float, ...] | None, default: tuple[float, ...], n: int
+) -> tuple[float, ...]:
+    """A per-joint option's values for an n-joint arm (its default if not given)."""
+    values = default if given is None else given
+    try:
+        return per_joint(values, n)
+    except ValueError as err:
+        source = "" if given is not None else " (the default)"
+        text = " ".join(number(v) for v in values)
+        raise OptionError(f"{option} {text}{source}: {err}") from None
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -254,11 +312,18 @@ def _simulate(args: argparse.Namespace) -> int:
 
         arm = armfile.load(args.arm).arm
         inputs.append(("arm file", args.arm))
+    # ndo.simulate runs the paper's two-link closed loop (its friction models,
+    # references and computed-torque controller are for two joints).
+    _two_link_only(arm, args.arm, "ndo simulate: ndo.simulate runs the paper's closed loop")
+    n = joint_count(arm)
+    amplitude = _per_joint_option("--amplitude", args.amplitude, DEFAULT_AMPLITUDE, n)
+    period = _per_joint_option("--period", args.period, DEFAULT_PERIOD, n)
+    load = args.load.step(n) if args.load is not None else None
     plotting, figure_format = _figure_support(args) if args.figure else (None, "png")
     frictions: dict[str, ndo.CoulombViscous | ndo.RevisedFriction] = {
         "revised": ndo.RevisedFriction.paper(),
         "coulomb-viscous": ndo.CoulombViscous.paper(),
-        "none": ndo.CoulombViscous((0.0, 0.0), (0.0, 0.0)),
+        "none": ndo.CoulombViscous((0.0,) * n, (0.0,) * n),
     }
     friction = frictions[args.friction]
     vf = (args.filter.kind, args.filter.cutoff_hz) if args.filter else None
@@ -280,31 +345,28 @@ def _simulate(args: argparse.Namespace) -> int:
             dt=args.dt,
             plant_dt=args.plant_dt,
             duration=args.duration,
-            load=args.load,
-            velocity_noise=(args.noise, args.noise),
+            load=load,
+            velocity_noise=(args.noise,) * n,
             seed=args.seed,
             velocity_filter=vf,
-            reference=[
-                ndo.Square(args.amplitude[0], args.period[0]),
-                ndo.Square(args.amplitude[1], args.period[1]),
-            ],
+            reference=[ndo.Square(a, p) for a, p in zip(amplitude, period, strict=True)],
         )
-        csv.write(SIMULATION_COLUMNS)
+        csv.write(",".join(simulation_columns(n)) + "\n")
         cols = [sim.t]
-        for pair in (sim.theta, sim.dtheta_measured, sim.u, sim.d, sim.d_hat):
-            cols += [pair[:, 0], pair[:, 1]]
-        for pair in (sim.theta_ref, sim.dtheta):
-            cols += [pair[:, 0], pair[:, 1]]
+        for array in (sim.theta, sim.dtheta_measured, sim.u, sim.d, sim.d_hat):
+            cols += list(array.T)
+        for array in (sim.theta_ref, sim.dtheta):
+            cols += list(array.T)
         csv.write(format_rows(cols))
         if figure is not None:
             _render_figure(plotting, sim, figure, figure_format)
             figure.commit()
         csv.commit()
     late = sim.t >= 0.5
-    rms = np.sqrt(((sim.d - sim.d_hat)[late] ** 2).mean(axis=0)) if late.any() else np.zeros(2)
+    rms = np.sqrt(((sim.d - sim.d_hat)[late] ** 2).mean(axis=0)) if late.any() else np.zeros(n)
     sys.stderr.write(
         f"ndo simulate: {len(sim.t)} samples; RMS d - d̂ after 0.5 s: "
-        f"{number(rms[0], 3)}, {number(rms[1], 3)} N·m\n"
+        f"{', '.join(number(r, 3) for r in rms)} N·m\n"
     )
     return 0
 
@@ -368,7 +430,7 @@ def _demo(args: argparse.Namespace) -> int:
         peak = np.abs(sim.d).max(axis=0)
         label = "with" if compensation else "without"
         print(f"{label} feed-forward compensation:")
-        for i in range(2):
+        for i in range(len(peak)):
             print(
                 f"  link {i + 1}: RMS estimation error {number(rms[i], 3)} N·m "
                 f"= {100 * rms[i] / peak[i]:.2f} % of the peak friction"
@@ -402,7 +464,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "estimate",
         help="estimate the disturbance over a recorded log",
-        description="Run the observer over LOG.csv and write t, d1_hat, d2_hat.",
+        description="Run the observer over LOG.csv and write t, d1_hat, d2_hat, ... "
+        "(one per joint).",
         epilog=EXAMPLES["estimate"],
         formatter_class=fmt,
     )
@@ -427,15 +490,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--u-max",
-        type=_per_joint,
-        metavar="U[,U2]",
-        help="reject a row with |u_i| above this (per joint, or one for both; inf: none)",
+        type=_numbers,
+        metavar="U[,U2,...]",
+        help="reject a row with |u_i| above this (one for every joint, or one per joint; "
+        "inf: none)",
     )
     p.add_argument(
         "--dtheta-max",
-        type=_per_joint,
-        metavar="W[,W2]",
-        help="reject a row with |dtheta_i| above this, rad/s (per joint or one; inf: none)",
+        type=_numbers,
+        metavar="W[,W2,...]",
+        help="reject a row with |dtheta_i| above this, rad/s (one for every joint, or one per "
+        "joint; inf: none)",
     )
     p.add_argument(
         "--dt-ratio-max",
@@ -505,9 +570,32 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--noise", type=_non_negative, default=0.0, help="tachometer noise std, rad/s")
     p.add_argument("--filter", type=_filter, default=None, metavar="KIND[:HZ]")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--load", type=_load, default=None, metavar="START[:END]:TAU1,TAU2")
-    p.add_argument("--amplitude", type=float, nargs=2, default=(0.5, 0.3), metavar=("A1", "A2"))
-    p.add_argument("--period", type=_positive, nargs=2, default=(4.0, 3.0), metavar=("P1", "P2"))
+    p.add_argument(
+        "--load",
+        type=_load,
+        default=None,
+        metavar="START[:END]:TAU[,TAU2,...]",
+        help="an external load torque from START to END s (default: to the end), N·m: one "
+        "for every joint, or one per joint",
+    )
+    p.add_argument(
+        "--amplitude",
+        type=_number,
+        nargs="+",
+        default=None,
+        metavar="A",
+        help="square-wave reference amplitudes, rad: one for every joint, or one per joint "
+        f"(default {' '.join(number(a) for a in DEFAULT_AMPLITUDE)})",
+    )
+    p.add_argument(
+        "--period",
+        type=_positive,
+        nargs="+",
+        default=None,
+        metavar="P",
+        help="square-wave reference periods, s: one for every joint, or one per joint "
+        f"(default {' '.join(number(p) for p in DEFAULT_PERIOD)})",
+    )
     p.add_argument("--figure", metavar="FIG.png", help="also write a figure of the run")
     p.set_defaults(func=_simulate)
 

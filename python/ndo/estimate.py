@@ -16,7 +16,8 @@ from typing import Literal, cast
 import ndo
 from ndo.errors import FileError, OptionError
 from ndo.human import number
-from ndo.logio import READ_ROWS, Chunk, LogReader, format_rows, line_of
+from ndo.joints import joint_count
+from ndo.logio import READ_ROWS, Chunk, LogReader, estimate_columns, format_rows, line_of
 from ndo.output import OutputTarget
 from ndo.progress import Reporter
 from ndo.sampling import SampleTime, StepStats
@@ -89,11 +90,13 @@ def estimate(
     forced_dt: float | None = None,
     chunk_rows: int = CHUNK_ROWS,
 ) -> Estimate:
-    """Writes ``t, d1_hat, d2_hat`` for every row of the log to output (not
-    committed: that is the caller's, once it is sure). Raises FileError for a
-    bad row, rejected rows included under on_fault = "raise"."""
+    """Writes ``t, d1_hat, ..., dn_hat`` (n = the arm's joints) for every row
+    of the log to output (not committed: that is the caller's, once it is
+    sure). Raises FileError for a bad row, rejected rows included under
+    on_fault = "raise"."""
+    n = joint_count(arm)
     report.note(settings.summary())
-    with LogReader(log, READ_ROWS) as reader, ColumnSpool() as spool:
+    with LogReader(log, READ_ROWS, joints=n) as reader, ColumnSpool(n) as spool:
         stats = _first_pass(reader, spool, report)
         sample_time = SampleTime.of(stats, reader.name, forced_dt)
         observer = _observer(arm, settings, sample_time)
@@ -107,7 +110,7 @@ def estimate(
             report.warning(warning)
 
         progress = report.progress("estimating")
-        output.write("t,d1_hat,d2_hat\n")
+        output.write(",".join(estimate_columns(n)) + "\n")
         t_before: float | None = None
         for chunk in spool.chunks(chunk_rows):
             dtheta = filt.run(chunk.dtheta) if filt is not None else chunk.dtheta
@@ -118,7 +121,7 @@ def estimate(
                 if err.row is None:
                     raise
                 raise _row_error(err, chunk, reader, settings, sample_time.h) from err
-            output.write(format_rows([chunk.t, d_hat[:, 0], d_hat[:, 1]]))
+            output.write(format_rows([chunk.t, *d_hat.T]))
             t_before = float(chunk.t[-1])
             done = chunk.first_row + len(chunk)
             progress.update(done / spool.rows, f"({done} rows)")

@@ -1,12 +1,13 @@
 """Robot logs as CSV: read in chunks with bounded memory, every row parsed and
 checked, every problem reported with its file, line and column.
 
-The log has a header row naming at least ``t, theta1, theta2, dtheta1,
-dtheta2, u1, u2`` (s, rad, rad/s and the arm's input units); other columns
-are ignored. Row k's u is the input applied from t_k to t_{k+1}. t must
-increase strictly. The file is UTF-8 (a byte-order mark is accepted) with
-comma-separated values and no comments: a ``#`` anywhere is an error, not
-the start of a comment that would silently drop data. ``-`` reads stdin.
+The log has a header row naming at least ``t``, ``theta1`` to ``thetan``,
+``dtheta1`` to ``dthetan`` and ``u1`` to ``un`` for an arm of n joints (s,
+rad, rad/s and the arm's input units); other columns are ignored. Row k's u
+is the input applied from t_k to t_{k+1}. t must increase strictly. The
+file is UTF-8 (a byte-order mark is accepted) with comma-separated values
+and no comments: a ``#`` anywhere is an error, not the start of a comment
+that would silently drop data. ``-`` reads stdin.
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ import numpy as np
 
 from ndo.errors import FileError, not_utf8
 from ndo.interruptible import open_stdin
+from ndo.joints import joints_text, numbered
 
-REQUIRED = ("t", "theta1", "theta2", "dtheta1", "dtheta2", "u1", "u2")
 #: Rows parsed at a time.
 READ_ROWS = 65536
 STDIN = "-"
@@ -32,10 +33,22 @@ _BOM = b"\xef\xbb\xbf"
 _SEPARATORS = {"\t": "tab", ";": "semicolon", "|": "pipe"}
 
 
+def required_columns(n: int) -> tuple[str, ...]:
+    """The columns a log of an n-joint arm must have, in the order a Chunk
+    holds them: t, theta1..n, dtheta1..n, u1..n."""
+    return ("t", *numbered("theta", n), *numbered("dtheta", n), *numbered("u", n))
+
+
+def estimate_columns(n: int) -> tuple[str, ...]:
+    """The columns ndo estimate writes for an n-joint arm: t, d1_hat..dn_hat."""
+    return ("t", *numbered("d", n, "_hat"))
+
+
 @dataclass
 class Chunk:
     """Consecutive rows of a log: ``first_row`` is the 0-based index of row 0
-    in the log, ``data`` the columns of REQUIRED, one row per log row."""
+    in the log, ``data`` the columns of required_columns(n), one row per log
+    row (so 1 + 3n columns)."""
 
     first_row: int
     data: np.ndarray
@@ -44,20 +57,27 @@ class Chunk:
         return len(self.data)
 
     @property
+    def joints(self) -> int:
+        return (self.data.shape[1] - 1) // 3
+
+    @property
     def t(self) -> np.ndarray:
         return self.data[:, 0]
 
     @property
     def theta(self) -> np.ndarray:
-        return self.data[:, 1:3]
+        n = self.joints
+        return self.data[:, 1 : 1 + n]
 
     @property
     def dtheta(self) -> np.ndarray:
-        return self.data[:, 3:5]
+        n = self.joints
+        return self.data[:, 1 + n : 1 + 2 * n]
 
     @property
     def u(self) -> np.ndarray:
-        return self.data[:, 5:7]
+        n = self.joints
+        return self.data[:, 1 + 2 * n : 1 + 3 * n]
 
 
 def line_of(row: int) -> int:
@@ -75,11 +95,15 @@ def _is_number(text: str) -> bool:
 
 
 class LogReader:
-    """Reads a log's header, then its rows chunk by chunk, each parsed and
-    checked; raises FileError at the first problem."""
+    """Reads the log of an arm of ``joints`` joints: its header, then its
+    rows chunk by chunk, each parsed and checked; raises FileError at the
+    first problem."""
 
-    def __init__(self, path: str, chunk_rows: int = READ_ROWS) -> None:
+    def __init__(self, path: str, chunk_rows: int = READ_ROWS, *, joints: int) -> None:
         self.path = path
+        self.joints = joints
+        #: The columns the log must have (see required_columns).
+        self.required = required_columns(joints)
         #: How messages name the log.
         self.name = "<stdin>" if path == STDIN else path
         self.chunk_rows = chunk_rows
@@ -144,7 +168,7 @@ class LogReader:
                 1,
                 field,
                 "'#' in the header: an ndo log has no comments; its first line must be the "
-                f"header row naming {', '.join(REQUIRED)}",
+                f"header row naming {', '.join(self.required)}",
             )
         separator = "," if "," in header else next((s for s in _SEPARATORS if s in header), ",")
         if all(_is_number(cell) for cell in header.split(separator)):
@@ -153,7 +177,7 @@ class LogReader:
                 1,
                 None,
                 "the first line is numbers, not a header: the log needs a header row naming "
-                f"{', '.join(REQUIRED)}",
+                f"{', '.join(self.required)}",
             )
         if separator != ",":
             raise FileError(
@@ -170,17 +194,17 @@ class LogReader:
             if name in seen:
                 raise FileError(self.name, 1, i + 1, f"column {name!r} appears twice")
             seen[name] = i
-        missing = [n for n in REQUIRED if n not in seen]
+        missing = [n for n in self.required if n not in seen]
         if missing:
             raise FileError(
                 self.name,
                 1,
                 None,
-                f"missing column(s) {', '.join(missing)}; "
-                f"the header must name {', '.join(REQUIRED)}",
+                f"missing column(s) {', '.join(missing)}; for an arm of "
+                f"{joints_text(self.joints)} the header must name {', '.join(self.required)}",
             )
         self.index = seen
-        self._cols = [seen[n] for n in REQUIRED]
+        self._cols = [seen[n] for n in self.required]
 
     # --- the rows ---------------------------------------------------------------
 

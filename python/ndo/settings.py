@@ -14,6 +14,7 @@ import ndo
 from ndo.armfile import ArmFile
 from ndo.errors import FileError, OptionError
 from ndo.human import number
+from ndo.joints import joint_count, per_joint
 
 #: The gain used when neither --c nor [observer] c is given: the paper's
 #: simulation value. Lower it for noisy velocities (the paper's arm used 1).
@@ -22,6 +23,8 @@ DEFAULT_METHOD = ndo.METHODS[0]
 DEFAULT_ON_FAULT = ndo.FAULT_POLICIES[0]
 #: The guard's settings, off unless given.
 GUARD = ("dtheta_max", "u_max", "dt_ratio_max")
+#: The settings with a value per joint: one for every joint, or one each.
+PER_JOINT = ("dtheta_max", "u_max")
 #: Each setting's flag.
 FLAGS = {
     "c": "--c",
@@ -107,6 +110,10 @@ class ObserverSettings:
 
     @classmethod
     def resolve(cls, args: argparse.Namespace, arm_file: ArmFile) -> ObserverSettings:
+        """The settings for arm_file's arm; a per-joint flag's one value is
+        repeated for each of the arm's joints, and a flag with another count
+        than one or the arm's joints is an OptionError."""
+        n = joint_count(arm_file.arm)
         defaults: dict[str, tuple[Any, str | None]] = {
             "c": (DEFAULT_C, "the paper's simulation gain"),
             "method": (DEFAULT_METHOD, None),
@@ -115,6 +122,11 @@ class ObserverSettings:
         found = {}
         for name, flag in FLAGS.items():
             given = getattr(args, name, None)
+            if given is not None and name in PER_JOINT:
+                try:
+                    given = per_joint(given, n)
+                except ValueError as err:
+                    raise OptionError(f"{flag} {_text(given)}: {err}") from None
             if given is not None:
                 found[name] = Setting(name, given, flag=flag)
             elif name in arm_file.observer:

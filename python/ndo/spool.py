@@ -11,21 +11,23 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from ndo.logio import REQUIRED, Chunk
-
-_WIDTH = len(REQUIRED)
-_ROW_BYTES = _WIDTH * np.dtype(np.float64).itemsize
+from ndo.logio import Chunk, required_columns
 
 
 class ColumnSpool:
-    """Rows of float64 columns, appended chunk by chunk and read back in
-    chunks of any size."""
+    """Rows of float64 columns (a log's required columns for an arm of
+    ``joints`` joints), appended chunk by chunk and read back in chunks of
+    any size."""
 
-    def __init__(self) -> None:
+    def __init__(self, joints: int) -> None:
+        self._width = len(required_columns(joints))
+        self._row_bytes = self._width * np.dtype(np.float64).itemsize
         self._file = tempfile.TemporaryFile()
         self.rows = 0
 
     def append(self, data: np.ndarray) -> None:
+        if data.ndim != 2 or data.shape[1] != self._width:
+            raise ValueError(f"data: expected {self._width} columns, got shape {data.shape}")
         self._file.write(np.ascontiguousarray(data, dtype=np.float64).tobytes())
         self.rows += len(data)
 
@@ -35,8 +37,8 @@ class ColumnSpool:
         self._file.seek(0)
         first = 0
         while first < self.rows:
-            raw = self._file.read(min(rows, self.rows - first) * _ROW_BYTES)
-            data = np.frombuffer(raw, dtype=np.float64).reshape(-1, _WIDTH)
+            raw = self._file.read(min(rows, self.rows - first) * self._row_bytes)
+            data = np.frombuffer(raw, dtype=np.float64).reshape(-1, self._width)
             yield Chunk(first, data)
             first += len(data)
 
