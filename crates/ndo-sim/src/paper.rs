@@ -29,6 +29,12 @@ impl<T: Scalar> SimConfig<T, 2> {
     }
 }
 
+/// The paper's closed loop as a type: the default two-link arm as plant and
+/// as the observer's model, Chen's observer on it, and the revised friction
+/// (31)–(34), in f64.
+pub type PaperClosedLoop =
+    ClosedLoop<f64, TwoLinkArm<f64>, TwoLinkObserver<f64>, RevisedFriction<f64, 2>, 2>;
+
 /// The closed loop of the paper's simulation: the default arm as plant and
 /// model, the revised friction (31)–(34) with l = 0.001 rad/s, the paper's
 /// observer at `c` and 1 kHz with `method`, and [`SimConfig::paper`] with the
@@ -40,10 +46,7 @@ pub fn paper_closed_loop(
     c: f64,
     method: Method,
     compensation: bool,
-) -> Result<
-    ClosedLoop<f64, TwoLinkArm<f64>, TwoLinkObserver<f64>, RevisedFriction<f64, 2>, 2>,
-    SimError,
-> {
+) -> Result<PaperClosedLoop, SimError> {
     let arm = TwoLinkArm::default();
     let observer = TwoLinkObserver::paper(arm, c, 1e-3, method)?;
     let mut config = SimConfig::paper();
