@@ -28,7 +28,7 @@ impl<T: Scalar, const N: usize> Butterworth2<T, N> {
     /// A filter with cutoff `cutoff_hz` (Hz) at sample time `h` (s).
     ///
     /// # Errors
-    /// As [`LowPass1::new`].
+    /// As [`LowPass1::new`](super::LowPass1::new).
     pub fn new(cutoff_hz: T, h: T) -> Result<Self, Error> {
         let (f, h) = check_cutoff(cutoff_hz, h)?;
         let k = (T::pi() * f * h).tan();
