@@ -4,6 +4,18 @@ use nalgebra::{Complex, Matrix2, SMatrix, SVector};
 
 use crate::Scalar;
 
+/// s = tr(A)/2 and δ² = s² − det A of a 2×2 matrix, whose eigenvalues are
+/// s ± δ: the two numbers every 2×2 closed form here starts from. δ² is
+/// computed as ((a₀₀ − a₁₁)/2)² + a₀₁ a₁₀, which equals s² − det A without
+/// cancelling two large squares when the eigenvalues nearly coincide.
+#[inline(always)]
+fn half_trace_and_discriminant<T: Scalar>(a: &Matrix2<T>) -> (T, T) {
+    let half = T::of(0.5);
+    let s = (a[(0, 0)] + a[(1, 1)]) * half;
+    let d = (a[(0, 0)] - a[(1, 1)]) * half;
+    (s, d * d + a[(0, 1)] * a[(1, 0)])
+}
+
 /// exp(A) for a 2×2 matrix, in closed form (docs/theory.md §5).
 ///
 /// With s = tr(A)/2 and δ² = s² − det A (the eigenvalues are s ± δ),
@@ -34,9 +46,7 @@ pub(crate) fn exp2<T: Scalar>(a: &Matrix2<T>) -> Matrix2<T> {
 #[inline]
 pub(crate) fn exp2_coefficients<T: Scalar>(a: &Matrix2<T>) -> (T, T) {
     let half = T::of(0.5);
-    let s = (a[(0, 0)] + a[(1, 1)]) * half;
-    let d = (a[(0, 0)] - a[(1, 1)]) * half;
-    let delta2 = d * d + a[(0, 1)] * a[(1, 0)];
+    let (s, delta2) = half_trace_and_discriminant(a);
     // exp(A) = p' I + q (A − s I)
     let (p, q) = if delta2 > T::zero() {
         let delta = delta2.sqrt();
@@ -80,9 +90,7 @@ pub(crate) fn exp2_coefficients<T: Scalar>(a: &Matrix2<T>) -> (T, T) {
 pub(crate) fn exp2_increment_coefficients<T: Scalar>(a: &Matrix2<T>) -> (T, T) {
     let half = T::of(0.5);
     let two = T::of(2.0);
-    let s = (a[(0, 0)] + a[(1, 1)]) * half;
-    let d = (a[(0, 0)] - a[(1, 1)]) * half;
-    let delta2 = d * d + a[(0, 1)] * a[(1, 0)];
+    let (s, delta2) = half_trace_and_discriminant(a);
     // exp(A) = p' I + q (A − s I); p1 = p' − 1.
     let (p1, q) = if delta2 > T::zero() {
         let delta = delta2.sqrt();
@@ -154,12 +162,28 @@ pub(crate) fn expm<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T
     }
 }
 
-/// Scaling-and-squaring exponential, for the sizes without a closed form.
-fn expm_pade<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
-    let nan = SMatrix::repeat(T::of(f64::NAN));
+/// The scaled [6/6] Padé approximant of exp(A), in parts shared by
+/// [`expm_pade`] and [`expm_minus_identity`].
+///
+/// A is scaled to X = A / 2^m with ‖X‖ ≤ 1/2 (m ≤ 1100), where the [6/6]
+/// approximant exp(X) ≈ D⁻¹ N is accurate to the rounding, with
+///
+/// ```text
+/// N = I + Σ_j c_j X^j,   D = I + Σ_j (−1)^j c_j X^j,   j = 1…6,
+/// c_j = c_{j−1} (p − j + 1) / (j (2p − j + 1)),  p = 6, c_0 = 1.
+/// ```
+///
+/// Returns the terms c_j X^j (index j − 1), the denominator D summed in
+/// the order of j, and m; `None` if A is not finite. The callers sum their
+/// own numerators from the terms, each in the order of j, so that each
+/// result is rounded exactly as when it was computed on its own.
+#[inline]
+fn pade_parts<T: Scalar, const N: usize>(
+    a: &SMatrix<T, N, N>,
+) -> Option<([SMatrix<T, N, N>; 6], SMatrix<T, N, N>, u32)> {
     let norm = a.norm();
     if !norm.is_finite() {
-        return nan;
+        return None;
     }
     let mut squarings = 0u32;
     let mut scale = T::one();
@@ -168,17 +192,33 @@ fn expm_pade<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N
         squarings += 1;
     }
     let x = a * scale;
-    // [6/6] Padé coefficients: c_j = c_{j−1} (p − j + 1) / (j (2p − j + 1)).
-    let eye = SMatrix::<T, N, N>::identity();
-    let mut numerator = eye;
-    let mut denominator = eye;
-    let mut power = eye;
+    let mut terms = [SMatrix::<T, N, N>::zeros(); 6];
+    let mut denominator = SMatrix::<T, N, N>::identity();
+    let mut power = SMatrix::<T, N, N>::identity();
     let mut c = T::one();
-    for j in 1..=6u32 {
+    for (term, j) in terms.iter_mut().zip(1..=6u32) {
         c = c * T::of(f64::from(7 - j)) / T::of(f64::from(j * (13 - j)));
         power *= x;
-        numerator += power * c;
-        denominator += power * if j % 2 == 0 { c } else { -c };
+        *term = power * c;
+        if j % 2 == 0 {
+            denominator += *term;
+        } else {
+            denominator -= *term;
+        }
+    }
+    Some((terms, denominator, squarings))
+}
+
+/// Scaling-and-squaring exponential, for the sizes without a closed form:
+/// exp(A) = (D⁻¹ N)^(2^m) with the parts of [`pade_parts`].
+fn expm_pade<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+    let nan = SMatrix::repeat(T::of(f64::NAN));
+    let Some((terms, denominator, squarings)) = pade_parts(a) else {
+        return nan;
+    };
+    let mut numerator = SMatrix::<T, N, N>::identity();
+    for term in &terms {
+        numerator += *term;
     }
     let Some(inv) = denominator.try_inverse() else {
         return nan;
@@ -209,32 +249,13 @@ pub(crate) fn expm_minus_identity<T: Scalar, const N: usize>(
         return out;
     }
     let nan = SMatrix::repeat(T::of(f64::NAN));
-    let norm = a.norm();
-    if !norm.is_finite() {
+    let Some((terms, denominator, squarings)) = pade_parts(a) else {
         return nan;
-    }
-    let mut squarings = 0u32;
-    let mut scale = T::one();
-    while norm * scale > T::of(0.5) && squarings < 1100 {
-        scale *= T::of(0.5);
-        squarings += 1;
-    }
-    let x = a * scale;
-    // [6/6] Padé coefficients: c_j = c_{j−1} (p − j + 1) / (j (2p − j + 1)).
-    let eye = SMatrix::<T, N, N>::identity();
+    };
+    // The odd terms c_1 X + c_3 X³ + c_5 X⁵: N − D is twice their sum.
     let mut odd = SMatrix::<T, N, N>::zeros();
-    let mut denominator = eye;
-    let mut power = eye;
-    let mut c = T::one();
-    for j in 1..=6u32 {
-        c = c * T::of(f64::from(7 - j)) / T::of(f64::from(j * (13 - j)));
-        power *= x;
-        if j % 2 == 0 {
-            denominator += power * c;
-        } else {
-            odd += power * c;
-            denominator -= power * c;
-        }
+    for term in terms.iter().step_by(2) {
+        odd += *term;
     }
     let Some(inv) = denominator.try_inverse() else {
         return nan;
@@ -256,10 +277,7 @@ pub(crate) fn modulus<T: Scalar>(z: Complex<T>) -> T {
 /// The eigenvalues of a 2×2 real matrix, s ± δ with s = tr/2 and
 /// δ² = s² − det (a complex pair when δ² < 0).
 pub(crate) fn eigenvalues2<T: Scalar>(a: &Matrix2<T>) -> [Complex<T>; 2] {
-    let half = T::of(0.5);
-    let s = (a[(0, 0)] + a[(1, 1)]) * half;
-    let d = (a[(0, 0)] - a[(1, 1)]) * half;
-    let delta2 = d * d + a[(0, 1)] * a[(1, 0)];
+    let (s, delta2) = half_trace_and_discriminant(a);
     if delta2 >= T::zero() {
         let delta = delta2.sqrt();
         [
