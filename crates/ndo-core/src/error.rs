@@ -391,6 +391,21 @@ pub(crate) fn check_sample_time<T: crate::Scalar>(h: T) -> Result<T, Error> {
     }
 }
 
+/// The first entry x of `v` with |x| > [`Scalar::ceiling`](crate::Scalar::ceiling)
+/// or x not finite, with its index and value: the one pass that
+/// [`check_ceiling`] and [`check_input`] share. The test is written
+/// !(|x| ≤ ceiling) so that NaN fails it too.
+#[inline(always)]
+fn beyond_ceiling<T: crate::Scalar, const N: usize>(
+    v: &nalgebra::SVector<T, N>,
+) -> Option<(usize, f64)> {
+    let ceiling = T::ceiling();
+    v.iter()
+        .enumerate()
+        .find(|(_, x)| !(x.abs() <= ceiling))
+        .map(|(index, x)| (index, x.to_f64()))
+}
+
 /// Rejects a vector with an entry beyond ±[`Scalar::ceiling`](crate::Scalar::ceiling)
 /// (or not finite), naming it: for values computed from a sample, such as
 /// G(θ, θ̇) and the estimate.
@@ -399,13 +414,10 @@ pub(crate) fn check_ceiling<T: crate::Scalar, const N: usize>(
     name: &'static str,
     v: &nalgebra::SVector<T, N>,
 ) -> Result<(), Error> {
-    let ceiling = T::ceiling();
-    for (index, x) in v.iter().enumerate() {
-        if !(x.abs() <= ceiling) {
-            return Err(overflow(name, index, x.to_f64(), ceiling.to_f64()));
-        }
+    match beyond_ceiling(v) {
+        None => Ok(()),
+        Some((index, value)) => Err(overflow(name, index, value, T::ceiling().to_f64())),
     }
-    Ok(())
 }
 
 #[cold]
@@ -426,14 +438,10 @@ pub(crate) fn check_input<T: crate::Scalar, const N: usize>(
     name: &'static str,
     v: &nalgebra::SVector<T, N>,
 ) -> Result<(), Error> {
-    let ceiling = T::ceiling();
-    for (index, x) in v.iter().enumerate() {
-        // Written so that NaN fails too.
-        if !(x.abs() <= ceiling) {
-            return Err(input_error(name, index, x.to_f64(), ceiling.to_f64()));
-        }
+    match beyond_ceiling(v) {
+        None => Ok(()),
+        Some((index, value)) => Err(input_error(name, index, value, T::ceiling().to_f64())),
     }
-    Ok(())
 }
 
 #[cold]
