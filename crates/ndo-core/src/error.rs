@@ -380,6 +380,26 @@ pub(crate) fn require_finite<T: crate::Scalar>(name: &'static str, value: T) -> 
     require(name, value, value.is_finite(), "must be finite")
 }
 
+/// Checks that every value of a parameter (a vector's or matrix's entries,
+/// or a table row's fields) is finite: the first that is not is an
+/// [`Error::InvalidParameter`] naming the parameter, `index` (the joint or
+/// body it belongs to, if any) and the value, "must be finite".
+pub(crate) fn require_all_finite<T: crate::Scalar>(
+    name: &'static str,
+    index: Option<usize>,
+    values: impl IntoIterator<Item = T>,
+) -> Result<(), Error> {
+    match values.into_iter().find(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(x) => Err(Error::InvalidParameter {
+            name,
+            index,
+            value: x.to_f64(),
+            requirement: "must be finite",
+        }),
+    }
+}
+
 /// Checks that a sample time is finite, > 0 and has a finite reciprocal (a
 /// subnormal h would make 1/h infinite).
 #[inline]

@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::Transform;
 use super::spatial::{Force, Motion};
 use crate::Scalar;
-use crate::error::Error;
+use crate::error::{Error, require_all_finite};
 use crate::numerics::symmetric_eigen::symmetric_eigenvalues;
 
 /// A rigid body's inertial parameters in its own frame (body i's frame is
@@ -65,16 +65,8 @@ impl<T: Scalar> Body<T> {
         if !(self.mass.is_finite() && self.mass >= T::zero()) {
             return Err(fail("mass", self.mass, "must be finite and >= 0"));
         }
-        for x in self.com.iter() {
-            if !x.is_finite() {
-                return Err(fail("com", *x, "must be finite"));
-            }
-        }
-        for x in self.inertia.iter() {
-            if !x.is_finite() {
-                return Err(fail("inertia", *x, "must be finite"));
-            }
-        }
+        require_all_finite("com", Some(index), self.com.iter().copied())?;
+        require_all_finite("inertia", Some(index), self.inertia.iter().copied())?;
         let i = &self.inertia;
         let scale = i.amax();
         // A few rounding errors of the largest entry: a tensor rotated in

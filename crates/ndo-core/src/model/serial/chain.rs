@@ -10,7 +10,7 @@ use super::joint::JointMotion;
 use super::spatial::Motion;
 use super::{Body, Joint, JointKind, JointLimits, Transform};
 use crate::Scalar;
-use crate::error::{Error, require_each, require_non_negative};
+use crate::error::{Error, require_all_finite, require_each, require_non_negative};
 use crate::model::{Arm, InertiaBounds};
 use crate::numerics::cholesky::{cholesky_or_failing_pivot, inverse_from_cholesky};
 
@@ -147,16 +147,7 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
             bodies[i] = bodies[i].validated(i)?;
             limits[i].validated(i)?;
         }
-        for x in gravity.iter() {
-            if !x.is_finite() {
-                return Err(Error::InvalidParameter {
-                    name: "gravity",
-                    index: None,
-                    value: x.to_f64(),
-                    requirement: "must be finite",
-                });
-            }
-        }
+        require_all_finite("gravity", None, gravity.iter().copied())?;
         require_each("armature", &armature, require_non_negative)?;
         let mut arm = Self {
             motions: joints.map(|j| JointMotion::new(&j)),

@@ -4,7 +4,7 @@ use nalgebra::{SVector, Vector3};
 
 use super::{Body, Joint, JointKind, JointLimits, SerialArm, Transform};
 use crate::Scalar;
-use crate::error::Error;
+use crate::error::{Error, require_all_finite};
 
 /// Which Denavit–Hartenberg convention a table follows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -99,14 +99,7 @@ impl<T: Scalar> DhRow<T> {
             ("d", self.d),
             ("theta", self.theta),
         ] {
-            if !value.is_finite() {
-                return Err(Error::InvalidParameter {
-                    name,
-                    index: Some(index),
-                    value: value.to_f64(),
-                    requirement: "must be finite",
-                });
-            }
+            require_all_finite(name, Some(index), [value])?;
         }
         Ok(*self)
     }

@@ -4,7 +4,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::Transform;
 use crate::Scalar;
-use crate::error::Error;
+use crate::error::{Error, require_all_finite};
 
 /// What a joint lets its body do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -66,28 +66,10 @@ impl<T: Scalar> Joint<T> {
         // A transform built by its constructors is finite; one computed from
         // non-finite joint positions (a pose) need not be.
         let origin = &self.origin;
-        for x in origin.rotation().iter().chain(origin.translation().iter()) {
-            if !x.is_finite() {
-                return Err(Error::InvalidParameter {
-                    name: "origin",
-                    index: Some(index),
-                    value: x.to_f64(),
-                    requirement: "must be finite",
-                });
-            }
-        }
-        let mut scale = T::zero();
-        for x in self.axis.iter() {
-            if !x.is_finite() {
-                return Err(Error::InvalidParameter {
-                    name: "axis",
-                    index: Some(index),
-                    value: x.to_f64(),
-                    requirement: "must be finite",
-                });
-            }
-            scale = scale.max(x.abs());
-        }
+        let entries = origin.rotation().iter().chain(origin.translation().iter());
+        require_all_finite("origin", Some(index), entries.copied())?;
+        require_all_finite("axis", Some(index), self.axis.iter().copied())?;
+        let scale = self.axis.iter().fold(T::zero(), |m, x| m.max(x.abs()));
         if !(scale > T::zero()) {
             return Err(Error::InvalidParameter {
                 name: "axis",

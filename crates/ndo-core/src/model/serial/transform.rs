@@ -5,7 +5,7 @@ use core::ops::Mul;
 use nalgebra::{Matrix3, Matrix4, Vector3};
 
 use crate::Scalar;
-use crate::error::Error;
+use crate::error::{Error, require_all_finite};
 
 /// A rigid transform: the pose of a frame B in a frame A, as the rotation R
 /// (B's axes in A's coordinates) and the translation p (B's origin in A's
@@ -57,12 +57,8 @@ impl<T: Scalar> Transform<T> {
     /// is not orthonormal (the value is the largest entry of |RᵀR − I|) or is
     /// a reflection (the value is det R).
     pub fn new(rotation: Matrix3<T>, translation: Vector3<T>) -> Result<Self, Error> {
-        for x in rotation.iter() {
-            require_finite_entry("rotation", *x)?;
-        }
-        for x in translation.iter() {
-            require_finite_entry("translation", *x)?;
-        }
+        require_all_finite("rotation", None, rotation.iter().copied())?;
+        require_all_finite("translation", None, translation.iter().copied())?;
         let tolerance = T::of(1e-6).max(T::of(100.0) * T::default_epsilon());
         let deviation = (rotation.transpose() * rotation - Matrix3::identity()).amax();
         if !(deviation <= tolerance) {
@@ -97,12 +93,8 @@ impl<T: Scalar> Transform<T> {
     /// [`Error::InvalidParameter`] naming `"xyz"` or `"rpy"` for a non-finite
     /// entry.
     pub fn from_xyz_rpy(xyz: Vector3<T>, rpy: Vector3<T>) -> Result<Self, Error> {
-        for x in xyz.iter() {
-            require_finite_entry("xyz", *x)?;
-        }
-        for x in rpy.iter() {
-            require_finite_entry("rpy", *x)?;
-        }
+        require_all_finite("xyz", None, xyz.iter().copied())?;
+        require_all_finite("rpy", None, rpy.iter().copied())?;
         let (sr, cr) = rpy[0].sin_cos();
         let (sp, cp) = rpy[1].sin_cos();
         let (sy, cy) = rpy[2].sin_cos();
@@ -205,20 +197,6 @@ impl<T: Scalar> Mul<&Transform<T>> for &Transform<T> {
     #[inline]
     fn mul(self, rhs: &Transform<T>) -> Transform<T> {
         *self * *rhs
-    }
-}
-
-/// `value` if finite, else an error naming the parameter.
-fn require_finite_entry<T: Scalar>(name: &'static str, value: T) -> Result<T, Error> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(Error::InvalidParameter {
-            name,
-            index: None,
-            value: value.to_f64(),
-            requirement: "must be finite",
-        })
     }
 }
 
