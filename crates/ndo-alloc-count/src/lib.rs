@@ -7,10 +7,9 @@
 //! thread: code running on the calling thread is all it sees.
 //!
 //! ```ignore
-//! #[global_allocator]
-//! static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
+//! ndo_alloc_count::install!();
 //!
-//! let ((), n) = ndo_alloc_count::allocations_in(|| { /* code under test */ });
+//! let n = ndo_alloc_count::allocations_of(|| { /* code under test */ });
 //! assert_eq!(n, 0);
 //! ```
 
@@ -75,4 +74,22 @@ pub fn allocations_in<R>(f: impl FnOnce() -> R) -> (R, u64) {
     let before = allocations();
     let out = f();
     (out, allocations() - before)
+}
+
+/// The number of allocations `f` makes on the calling thread: what a
+/// no-allocation test asserts to be 0.
+pub fn allocations_of(f: impl FnOnce()) -> u64 {
+    allocations_in(f).1
+}
+
+/// Installs [`CountingAllocator`] as the global allocator of the binary (a
+/// test, an example, a benchmark) it is written in, at module level. A
+/// binary has one global allocator, so each binary that counts says this
+/// once; without it [`allocations`] stays 0.
+#[macro_export]
+macro_rules! install {
+    () => {
+        #[global_allocator]
+        static NDO_ALLOC_COUNT: $crate::CountingAllocator = $crate::CountingAllocator;
+    };
 }

@@ -13,8 +13,7 @@ use ndo_core::{Method, TwoLinkArm, TwoLinkObserver};
 #[path = "support/motion.rs"]
 mod motion;
 
-#[global_allocator]
-static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
+ndo_alloc_count::install!();
 
 fn percentile(sorted: &[u64], p: f64) -> u64 {
     let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;

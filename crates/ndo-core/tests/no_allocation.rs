@@ -5,13 +5,9 @@
 use ndo_core::nalgebra::Vector2;
 use ndo_core::{Method, TwoLinkArm, TwoLinkObserver};
 
-#[global_allocator]
-static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
+use ndo_alloc_count::allocations_of;
 
-/// Allocations made by `f` on this thread.
-fn allocations_in(f: impl FnOnce()) -> u64 {
-    ndo_alloc_count::allocations_in(f).1
-}
+ndo_alloc_count::install!();
 
 #[test]
 fn steps_do_not_allocate() {
@@ -20,7 +16,7 @@ fn steps_do_not_allocate() {
     for method in Method::ALL {
         let mut obs = TwoLinkObserver::paper(arm, c, 1e-3, method).unwrap();
         let mut sink = 0.0;
-        let n = allocations_in(|| {
+        let n = allocations_of(|| {
             for k in 0..100_000 {
                 let t = k as f64 * 1e-3;
                 let th = Vector2::new(t.sin(), (2.0 * t).cos());
@@ -42,7 +38,7 @@ fn steps_do_not_allocate() {
     // f32 as well.
     let mut obs32 =
         TwoLinkObserver::paper(TwoLinkArm::<f32>::default(), 50.0, 1e-3, Method::Foh).unwrap();
-    let n = allocations_in(|| {
+    let n = allocations_of(|| {
         for k in 0..100_000 {
             let t = k as f32 * 1e-3;
             let _ = obs32.step(

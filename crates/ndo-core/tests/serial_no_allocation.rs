@@ -7,13 +7,9 @@ mod panda;
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{Arm, ChenObserver, Gain, Scalar, SerialArm};
 
-#[global_allocator]
-static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
+use ndo_alloc_count::allocations_of;
 
-/// Allocations made by `f` on this thread.
-fn allocations_in(f: impl FnOnce()) -> u64 {
-    ndo_alloc_count::allocations_in(f).1
-}
+ndo_alloc_count::install!();
 
 /// 1e5 calls per method in an optimized build; an unoptimized one (plain
 /// `cargo test`) runs nalgebra some 100 times slower, and allocation does not
@@ -65,7 +61,7 @@ fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
         ("inertia_bounds", &|_, _| arm.inertia_bounds().lower),
     ];
     for (name, method) in methods {
-        let n = allocations_in(|| {
+        let n = allocations_of(|| {
             for k in 0..CALLS {
                 let (q, dq) = state::<T>(k);
                 sink += method(&q, &dq);
@@ -82,7 +78,7 @@ fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
 #[test]
 fn serial_arm_methods_do_not_allocate() {
     // The counter sees allocations at all.
-    assert!(allocations_in(|| drop(std::hint::black_box(vec![1u8]))) > 0);
+    assert!(allocations_of(|| drop(std::hint::black_box(vec![1u8]))) > 0);
     check_every_method(&panda::panda::<f64>(), "f64");
     check_every_method(&panda::panda::<f32>(), "f32");
 }
@@ -93,7 +89,7 @@ fn an_observer_on_the_chain_does_not_allocate() {
     let gain = Gain::new(SMatrix::<f64, 7, 7>::identity() * 100.0).unwrap();
     let mut obs = ChenObserver::new(arm, gain, 1e-3, ndo_core::Method::Foh).unwrap();
     let mut sink = 0.0;
-    let n = allocations_in(|| {
+    let n = allocations_of(|| {
         for k in 0..CALLS {
             let (q, dq) = state::<f64>(k);
             sink += obs.step(q, dq, dq).unwrap()[0];

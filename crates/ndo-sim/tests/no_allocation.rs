@@ -5,13 +5,9 @@ use ndo_core::nalgebra::Vector2;
 use ndo_core::{LowPassSpec, Method, TwoLinkArm, TwoLinkObserver};
 use ndo_sim::{ClosedLoop, RevisedFriction, SimConfig};
 
-#[global_allocator]
-static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
+use ndo_alloc_count::allocations_of;
 
-/// Allocations made by `f` on this thread.
-fn allocations_in(f: impl FnOnce()) -> u64 {
-    ndo_alloc_count::allocations_in(f).1
-}
+ndo_alloc_count::install!();
 
 #[test]
 fn closed_loops_do_not_allocate() {
@@ -28,7 +24,7 @@ fn closed_loops_do_not_allocate() {
     let mut sim = ClosedLoop::new(arm, RevisedFriction::paper(), observer, config).unwrap();
     assert_eq!(sim.sample_count(), 10_000);
     let mut samples = 0usize;
-    let n = allocations_in(|| {
+    let n = allocations_of(|| {
         sim.run(|_| samples += 1).unwrap();
     });
     assert_eq!(samples, 10_000);
