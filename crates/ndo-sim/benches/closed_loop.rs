@@ -7,19 +7,17 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use ndo_core::Method;
 use ndo_core::nalgebra::Vector2;
-use ndo_core::{Method, TwoLinkArm, TwoLinkObserver};
-use ndo_sim::{ArmState, ClosedLoop, RevisedFriction, SimConfig};
+use ndo_sim::{ArmState, PaperClosedLoop, SimConfig, paper_closed_loop_with};
 
-fn closed_loop(
-    duration: f64,
-) -> ClosedLoop<f64, TwoLinkArm<f64>, TwoLinkObserver<f64>, RevisedFriction<f64, 2>, 2> {
-    let arm = TwoLinkArm::<f64>::default();
-    let observer = TwoLinkObserver::paper(arm, 50.0, 1e-3, Method::Foh).unwrap();
+/// The paper's closed loop (c = 50, foh) for `duration` s, 10 plant steps
+/// per sample.
+fn closed_loop(duration: f64) -> PaperClosedLoop {
     let mut config = SimConfig::paper();
     config.duration = duration;
     config.plant_step = 1e-4;
-    ClosedLoop::new(arm, RevisedFriction::paper(), observer, config).unwrap()
+    paper_closed_loop_with(50.0, Method::Foh, config).unwrap()
 }
 
 fn bench_closed_loop(c: &mut Criterion) {

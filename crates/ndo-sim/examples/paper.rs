@@ -5,16 +5,12 @@
 //! `cargo run --release --example paper`
 
 use ndo_core::Method;
-use ndo_sim::{
-    SimError, SimRecord, estimate_error, paper_closed_loop, peak_abs, steady_state_error,
-};
+use ndo_sim::{estimate_error, peak_abs, steady_state_error};
 
-fn run(method: Method, compensation: bool) -> Result<Vec<SimRecord<f64, 2>>, SimError> {
-    let mut sim = paper_closed_loop(50.0, method, compensation)?;
-    let mut out = Vec::with_capacity(sim.sample_count());
-    sim.run(|r| out.push(*r))?;
-    Ok(out)
-}
+// The recorded run the tests check (`paper_run`), so that the example
+// prints what they assert on.
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 fn main() {
     println!("ndo: the paper's simulation on the default arm");
@@ -34,7 +30,7 @@ fn main() {
     for method in Method::ALL {
         for compensation in [false, true] {
             let label = if compensation { "on" } else { "off" };
-            match run(method, compensation) {
+            match common::paper_run(method, compensation) {
                 Ok(r) => {
                     let n = r.len();
                     let e = estimate_error(n, 0.5, |k| r[k].t, |k| r[k].d, |k| r[k].d_hat);

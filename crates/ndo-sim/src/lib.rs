@@ -13,8 +13,8 @@
 //!   ([`ClosedLoop`]), integrated by [`rk4_step`];
 //! - the metrics the paper's figures are judged by ([`estimate_error`],
 //!   [`steady_state_error`]);
-//! - the paper's own setup ([`paper_closed_loop`], [`PaperClosedLoop`],
-//!   [`SimConfig::paper`]).
+//! - the paper's own setup ([`paper_closed_loop`], [`paper_closed_loop_with`],
+//!   [`PaperClosedLoop`], [`SimConfig::paper`]).
 
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
@@ -39,5 +39,5 @@ pub use friction::{
 pub use integrate::rk4_step;
 pub use metrics::{ErrorSummary, estimate_error, peak_abs, steady_state_error};
 pub use noise::GaussianNoise;
-pub use paper::{PaperClosedLoop, paper_closed_loop};
+pub use paper::{PaperClosedLoop, paper_closed_loop, paper_closed_loop_with};
 pub use reference::{Reference, ReferenceSample, Waveform};

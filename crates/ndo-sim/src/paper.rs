@@ -47,10 +47,24 @@ pub fn paper_closed_loop(
     method: Method,
     compensation: bool,
 ) -> Result<PaperClosedLoop, SimError> {
-    let arm = TwoLinkArm::default();
-    let observer = TwoLinkObserver::paper(arm, c, 1e-3, method)?;
     let mut config = SimConfig::paper();
     config.compensation = compensation;
+    paper_closed_loop_with(c, method, config)
+}
+
+/// The paper's plant, friction and observer, as in [`paper_closed_loop`],
+/// around any `config`: for runs that change the paper's duration, load,
+/// noise or velocity filter but not what is simulated.
+///
+/// # Errors
+/// As [`TwoLinkObserver::paper`] and [`ClosedLoop::new`].
+pub fn paper_closed_loop_with(
+    c: f64,
+    method: Method,
+    config: SimConfig<f64, 2>,
+) -> Result<PaperClosedLoop, SimError> {
+    let arm = TwoLinkArm::default();
+    let observer = TwoLinkObserver::paper(arm, c, 1e-3, method)?;
     Ok(ClosedLoop::new(
         arm,
         RevisedFriction::paper(),

@@ -3,15 +3,13 @@
 mod common;
 
 use common::v;
-use ndo_core::{Method, TwoLinkArm, TwoLinkObserver};
-use ndo_sim::{ClosedLoop, LoadStep, RevisedFriction, SimConfig};
+use ndo_core::Method;
+use ndo_sim::{LoadStep, SimConfig, paper_closed_loop_with};
 
 /// The closed loop with friction and a periodic load (a contact every 6 s)
 /// for `seconds`; returns the RMS estimate error over the first and the last
 /// 12 s period (references repeat every 12 s) and the largest |θ| and |d̂|.
 fn long_run(seconds: f64) -> ([f64; 2], [f64; 2], f64) {
-    let arm = TwoLinkArm::<f64>::default();
-    let observer = TwoLinkObserver::paper(arm, 50.0, 1e-3, Method::Foh).unwrap();
     let mut config = SimConfig::paper();
     config.duration = seconds;
     config.compensation = true;
@@ -20,7 +18,7 @@ fn long_run(seconds: f64) -> ([f64; 2], [f64; 2], f64) {
         end: f64::INFINITY,
         torque: v(0.05, -0.02),
     });
-    let mut sim = ClosedLoop::new(arm, RevisedFriction::paper(), observer, config).unwrap();
+    let mut sim = paper_closed_loop_with(50.0, Method::Foh, config).unwrap();
     let n = sim.sample_count();
     let (mut early, mut late) = ([0.0; 2], [0.0; 2]);
     let (mut n_early, mut n_late) = (0usize, 0usize);

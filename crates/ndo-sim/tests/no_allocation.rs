@@ -2,8 +2,8 @@
 //! system one for this whole test binary, counting per thread.
 
 use ndo_core::nalgebra::Vector2;
-use ndo_core::{LowPassSpec, Method, TwoLinkArm, TwoLinkObserver};
-use ndo_sim::{ClosedLoop, RevisedFriction, SimConfig};
+use ndo_core::{LowPassSpec, Method};
+use ndo_sim::{SimConfig, paper_closed_loop_with};
 
 use ndo_alloc_count::allocations_of;
 
@@ -11,17 +11,15 @@ ndo_alloc_count::install!();
 
 #[test]
 fn closed_loops_do_not_allocate() {
-    let arm = TwoLinkArm::<f64>::default();
     // A 1e4-sample closed loop with noise, a velocity filter and
     // compensation (c = 1, as in the paper's experiment), results handed to
     // a callback.
-    let observer = TwoLinkObserver::paper(arm, 1.0, 1e-3, Method::Foh).unwrap();
     let mut config = SimConfig::paper();
     config.duration = 10.0;
     config.compensation = true;
     config.velocity_noise = Vector2::new(0.01, 0.01);
     config.velocity_filter = LowPassSpec::Butterworth(100.0);
-    let mut sim = ClosedLoop::new(arm, RevisedFriction::paper(), observer, config).unwrap();
+    let mut sim = paper_closed_loop_with(1.0, Method::Foh, config).unwrap();
     assert_eq!(sim.sample_count(), 10_000);
     let mut samples = 0usize;
     let n = allocations_of(|| {
