@@ -4,32 +4,18 @@
 //! `cargo bench -p ndo-core` (the numbers land in target/criterion).
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use ndo_core::nalgebra::Vector2;
 use ndo_core::{Certificate, Method, Scalar, TwoLinkArm, TwoLinkObserver};
 
+#[path = "support/criterion_config.rs"]
+mod criterion_config;
 #[path = "../examples/support/motion.rs"]
-#[allow(dead_code)]
 mod motion;
 
-/// A recorded motion (1000 samples of a sine trajectory) to feed the steps,
-/// so that every step sees a new sample as in a real loop.
-fn samples<T: Scalar>() -> Vec<(Vector2<T>, Vector2<T>, Vector2<T>)> {
-    (0..1000)
-        .map(|k| {
-            let t = k as f64 * 1e-3;
-            let th = Vector2::new((2.0 * t).sin(), 0.5 + (3.0 * t).cos());
-            let w = Vector2::new(2.0 * (2.0 * t).cos(), -3.0 * (3.0 * t).sin());
-            let u = Vector2::new(0.3 * (5.0 * t).sin(), 0.1);
-            (th.map(T::of), w.map(T::of), u.map(T::of))
-        })
-        .collect()
-}
-
 fn bench_step<T: Scalar>(c: &mut Criterion, precision: &str) {
-    let data = samples::<T>();
+    // Every step sees a new sample, as in a real loop.
+    let data = motion::samples::<T>();
     let mut group = c.benchmark_group(format!("observer_step_{precision}"));
     for method in Method::ALL {
         let gain = motion::gain_for(method);
@@ -60,16 +46,9 @@ fn bench_certificate(c: &mut Criterion) {
     });
 }
 
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .without_plots()
-}
-
 criterion_group! {
     name = benches;
-    config = config();
+    config = criterion_config::config();
     targets = bench_steps, bench_certificate
 }
 criterion_main!(benches);

@@ -8,12 +8,13 @@
 //! target/criterion).
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ndo_core::nalgebra::SVector;
 use ndo_core::{Arm, Scalar};
 
+#[path = "support/criterion_config.rs"]
+mod criterion_config;
 #[path = "../tests/common/panda.rs"]
 mod panda;
 
@@ -71,16 +72,9 @@ fn bench_serial_arm(c: &mut Criterion) {
     bench_precision::<f32>(c, "f32");
 }
 
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .without_plots()
-}
-
 criterion_group! {
     name = benches;
-    config = config();
+    config = criterion_config::config();
     targets = bench_serial_arm
 }
 criterion_main!(benches);

@@ -32,7 +32,7 @@ fn main() {
     let gain = motion::gain_for(method);
     let mut obs =
         TwoLinkObserver::paper(TwoLinkArm::default(), gain, 1e-3, method).expect("observer");
-    let data = motion::samples();
+    let data = motion::samples::<f64>();
     let mut times = vec![0u64; steps];
     let mut overhead = vec![0u64; steps.min(100_000)];
     // Warm up caches and the branch predictor.

@@ -20,7 +20,7 @@ fn main() {
     let gain = motion::gain_for(method);
     let mut obs =
         TwoLinkObserver::paper(TwoLinkArm::default(), gain, 1e-3, method).expect("observer");
-    let data = motion::samples();
+    let data = motion::samples::<f64>();
     let mut acc = 0.0;
     for k in 0..steps {
         let (th, w, u) = data[k % data.len()];

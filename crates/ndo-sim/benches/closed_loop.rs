@@ -11,6 +11,9 @@ use ndo_core::Method;
 use ndo_core::nalgebra::Vector2;
 use ndo_sim::{ArmState, PaperClosedLoop, SimConfig, paper_closed_loop_with};
 
+#[path = "../../ndo-core/benches/support/criterion_config.rs"]
+mod criterion_config;
+
 /// The paper's closed loop (c = 50, foh) for `duration` s, 10 plant steps
 /// per sample.
 fn closed_loop(duration: f64) -> PaperClosedLoop {
@@ -59,16 +62,9 @@ fn bench_closed_loop(c: &mut Criterion) {
     group.finish();
 }
 
-fn config() -> Criterion {
-    Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .without_plots()
-}
-
 criterion_group! {
     name = benches;
-    config = config();
+    config = criterion_config::config();
     targets = bench_closed_loop
 }
 criterion_main!(benches);
