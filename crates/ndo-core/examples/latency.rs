@@ -13,8 +13,7 @@ use ndo_core::{Method, TwoLinkArm, TwoLinkObserver};
 #[path = "support/motion.rs"]
 mod motion;
 
-#[global_allocator]
-static ALLOCATOR: ndo_alloc_count::CountingAllocator = ndo_alloc_count::CountingAllocator;
+ndo_alloc_count::install!();
 
 fn percentile(sorted: &[u64], p: f64) -> u64 {
     let i = ((sorted.len() as f64 - 1.0) * p).round() as usize;
@@ -33,7 +32,7 @@ fn main() {
     let gain = motion::gain_for(method);
     let mut obs =
         TwoLinkObserver::paper(TwoLinkArm::default(), gain, 1e-3, method).expect("observer");
-    let data = motion::samples();
+    let data = motion::samples::<f64>();
     let mut times = vec![0u64; steps];
     let mut overhead = vec![0u64; steps.min(100_000)];
     // Warm up caches and the branch predictor.

@@ -380,6 +380,26 @@ pub(crate) fn require_finite<T: crate::Scalar>(name: &'static str, value: T) -> 
     require(name, value, value.is_finite(), "must be finite")
 }
 
+/// Checks that every value of a parameter (a vector's or matrix's entries,
+/// or a table row's fields) is finite: the first that is not is an
+/// [`Error::InvalidParameter`] naming the parameter, `index` (the joint or
+/// body it belongs to, if any) and the value, "must be finite".
+pub(crate) fn require_all_finite<T: crate::Scalar>(
+    name: &'static str,
+    index: Option<usize>,
+    values: impl IntoIterator<Item = T>,
+) -> Result<(), Error> {
+    match values.into_iter().find(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(x) => Err(Error::InvalidParameter {
+            name,
+            index,
+            value: x.to_f64(),
+            requirement: "must be finite",
+        }),
+    }
+}
+
 /// Checks that a sample time is finite, > 0 and has a finite reciprocal (a
 /// subnormal h would make 1/h infinite).
 #[inline]
@@ -391,6 +411,21 @@ pub(crate) fn check_sample_time<T: crate::Scalar>(h: T) -> Result<T, Error> {
     }
 }
 
+/// The first entry x of `v` with |x| > [`Scalar::ceiling`](crate::Scalar::ceiling)
+/// or x not finite, with its index and value: the one pass that
+/// [`check_ceiling`] and [`check_input`] share. The test is written
+/// !(|x| ≤ ceiling) so that NaN fails it too.
+#[inline(always)]
+fn beyond_ceiling<T: crate::Scalar, const N: usize>(
+    v: &nalgebra::SVector<T, N>,
+) -> Option<(usize, f64)> {
+    let ceiling = T::ceiling();
+    v.iter()
+        .enumerate()
+        .find(|(_, x)| !(x.abs() <= ceiling))
+        .map(|(index, x)| (index, x.to_f64()))
+}
+
 /// Rejects a vector with an entry beyond ±[`Scalar::ceiling`](crate::Scalar::ceiling)
 /// (or not finite), naming it: for values computed from a sample, such as
 /// G(θ, θ̇) and the estimate.
@@ -399,13 +434,10 @@ pub(crate) fn check_ceiling<T: crate::Scalar, const N: usize>(
     name: &'static str,
     v: &nalgebra::SVector<T, N>,
 ) -> Result<(), Error> {
-    let ceiling = T::ceiling();
-    for (index, x) in v.iter().enumerate() {
-        if !(x.abs() <= ceiling) {
-            return Err(overflow(name, index, x.to_f64(), ceiling.to_f64()));
-        }
+    match beyond_ceiling(v) {
+        None => Ok(()),
+        Some((index, value)) => Err(overflow(name, index, value, T::ceiling().to_f64())),
     }
-    Ok(())
 }
 
 #[cold]
@@ -426,14 +458,10 @@ pub(crate) fn check_input<T: crate::Scalar, const N: usize>(
     name: &'static str,
     v: &nalgebra::SVector<T, N>,
 ) -> Result<(), Error> {
-    let ceiling = T::ceiling();
-    for (index, x) in v.iter().enumerate() {
-        // Written so that NaN fails too.
-        if !(x.abs() <= ceiling) {
-            return Err(input_error(name, index, x.to_f64(), ceiling.to_f64()));
-        }
+    match beyond_ceiling(v) {
+        None => Ok(()),
+        Some((index, value)) => Err(input_error(name, index, value, T::ceiling().to_f64())),
     }
-    Ok(())
 }
 
 #[cold]
