@@ -111,18 +111,18 @@ pub fn vector<const N: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SV
         }
         return Ok(out);
     }
-    if is_plain_ndarray(obj) {
-        if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
-            // get_owned copies each value out without registering a borrow,
-            // so the numpy path allocates nothing either.
-            if arr.len() != N {
-                return Err(length_error::<N>(name, "an array", arr.len()));
-            }
-            for i in 0..N {
-                out[i] = arr.get_owned([i]).unwrap_or(f64::NAN);
-            }
-            return Ok(out);
+    if is_plain_ndarray(obj)
+        && let Ok(arr) = obj.cast::<PyArray1<f64>>()
+    {
+        // get_owned copies each value out without registering a borrow,
+        // so the numpy path allocates nothing either.
+        if arr.len() != N {
+            return Err(length_error::<N>(name, "an array", arr.len()));
         }
+        for i in 0..N {
+            out[i] = arr.get_owned([i]).unwrap_or(f64::NAN);
+        }
+        return Ok(out);
     }
     if obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyBytes>() {
         return Err(input(

@@ -23,6 +23,9 @@ macro_rules! dispatch {
         pub const MAX_JOINTS: usize = { let mut m = 0; $(if $n > m { m = $n; })+ m };
 
         /// An arm from Python: the paper's two-link arm or a serial chain.
+        // Unboxed on purpose: the step reaches the arm without an indirection;
+        // a value lives once per Python object, so its size does not matter.
+        #[allow(clippy::large_enum_variant)]
         #[derive(Debug, Clone, PartialEq)]
         pub enum AnyArm {
             /// The two-link planar arm (eq. 15).
@@ -34,6 +37,7 @@ macro_rules! dispatch {
         }
 
         /// Chen's observer on any [`AnyArm`].
+        #[allow(clippy::large_enum_variant)]
         #[derive(Debug, Clone)]
         pub enum AnyObserver {
             /// On the two-link arm.

@@ -267,8 +267,8 @@ impl<const N: usize> Columns<N> {
 /// alternating over the joints.
 fn default_reference<const N: usize>() -> NdoResult<Reference<f64, N>> {
     let square = |i: usize| Waveform::Square {
-        amplitude: if i % 2 == 0 { 0.5 } else { 0.3 },
-        period: if i % 2 == 0 { 4.0 } else { 3.0 },
+        amplitude: if i.is_multiple_of(2) { 0.5 } else { 0.3 },
+        period: if i.is_multiple_of(2) { 4.0 } else { 3.0 },
         offset: 0.0,
     };
     Ok(Reference::new(core::array::from_fn(square))?)

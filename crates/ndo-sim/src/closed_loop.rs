@@ -222,18 +222,17 @@ where
                 requirement: "the initial state must be finite",
             });
         }
-        if let Some(load) = &config.load {
-            if load.start.to_f64().is_nan()
+        if let Some(load) = &config.load
+            && (load.start.to_f64().is_nan()
                 || load.end.to_f64().is_nan()
-                || !load.torque.iter().all(|v| v.is_finite())
-            {
-                return Err(Error::InvalidParameter {
-                    name: "load",
-                    index: None,
-                    value: f64::NAN,
-                    requirement: "the load's times must not be NaN and its torque must be finite",
-                });
-            }
+                || !load.torque.iter().all(|v| v.is_finite()))
+        {
+            return Err(Error::InvalidParameter {
+                name: "load",
+                index: None,
+                value: f64::NAN,
+                requirement: "the load's times must not be NaN and its torque must be finite",
+            });
         }
         LowPass::<T, N>::new(config.velocity_filter, h)?;
         Ok(Self {

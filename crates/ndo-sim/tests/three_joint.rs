@@ -8,6 +8,9 @@
 //! J̇v q̇, g = Σ m g Jvᵀ ŷ), not the RNEA/CRBA of the serial chain; and the
 //! disturbance the observer must find is the load the simulation applies.
 
+// The Jacobians are written index by index, as in the textbook.
+#![allow(clippy::needless_range_loop)]
+
 use ndo_core::nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use ndo_core::{
     Arm, Body, ChenObserver, DisturbanceObserver, Gain, InertiaBounds, Joint, Method, SerialArm,

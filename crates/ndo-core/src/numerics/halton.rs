@@ -10,7 +10,7 @@ pub(crate) fn nth_prime(n: usize) -> u64 {
         let mut d = 2;
         let mut prime = true;
         while d * d <= candidate {
-            if candidate % d == 0 {
+            if candidate.is_multiple_of(d) {
                 prime = false;
                 break;
             }

@@ -120,15 +120,15 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
             return Err(gain.too_large());
         }
         let limit = stability_limit(&arm, &gain, method)?;
-        if let Some(h_max) = limit.max_sample_time {
-            if !(h < h_max) {
-                return Err(Error::UnstableMethod {
-                    method,
-                    h: h.to_f64(),
-                    h_max: h_max.to_f64(),
-                    lambda_h: (limit.max_eigenvalue * h).to_f64(),
-                });
-            }
+        if let Some(h_max) = limit.max_sample_time
+            && !(h < h_max)
+        {
+            return Err(Error::UnstableMethod {
+                method,
+                h: h.to_f64(),
+                h_max: h_max.to_f64(),
+                lambda_h: (limit.max_eigenvalue * h).to_f64(),
+            });
         }
         let design = Self {
             arm,
@@ -275,15 +275,15 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Chen<T, A, N> {
 
     #[inline]
     fn check_period(&self, h: T) -> Result<(), Error> {
-        if let Some(limit) = self.h_max {
-            if !(h < limit) {
-                return Err(Error::UnstableMethod {
-                    method: self.method,
-                    h: h.to_f64(),
-                    h_max: limit.to_f64(),
-                    lambda_h: (self.lambda_max * h).to_f64(),
-                });
-            }
+        if let Some(limit) = self.h_max
+            && !(h < limit)
+        {
+            return Err(Error::UnstableMethod {
+                method: self.method,
+                h: h.to_f64(),
+                h_max: limit.to_f64(),
+                lambda_h: (self.lambda_max * h).to_f64(),
+            });
         }
         Ok(())
     }

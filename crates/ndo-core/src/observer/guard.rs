@@ -91,15 +91,15 @@ impl<T: Scalar, const N: usize> Guard<T, N> {
         positive("u_max", &self.u_max)?;
         positive("certified_dtheta_max", &self.certified_dtheta_max)?;
         positive("saturation", &self.saturation)?;
-        if let Some(r) = self.dt_ratio_max {
-            if !(r > T::one() && r.is_finite()) {
-                return Err(Error::InvalidParameter {
-                    name: "dt_ratio_max",
-                    index: None,
-                    value: r.to_f64(),
-                    requirement: "must be finite and > 1",
-                });
-            }
+        if let Some(r) = self.dt_ratio_max
+            && !(r > T::one() && r.is_finite())
+        {
+            return Err(Error::InvalidParameter {
+                name: "dt_ratio_max",
+                index: None,
+                value: r.to_f64(),
+                requirement: "must be finite and > 1",
+            });
         }
         Ok(())
     }

@@ -239,14 +239,14 @@ impl<T: Scalar, D: Design<T, N>, const N: usize> Observer<T, D, N> {
         let nominal = self.design.sample_time();
         if h != nominal {
             let h = check_sample_time(h)?;
-            if let Some(ratio) = self.guard.dt_ratio_max {
-                if !(h <= nominal * ratio && h * ratio >= nominal) {
-                    return Err(Error::SampleTimeOutOfRange {
-                        h: h.to_f64(),
-                        nominal: nominal.to_f64(),
-                        ratio: ratio.to_f64(),
-                    });
-                }
+            if let Some(ratio) = self.guard.dt_ratio_max
+                && !(h <= nominal * ratio && h * ratio >= nominal)
+            {
+                return Err(Error::SampleTimeOutOfRange {
+                    h: h.to_f64(),
+                    nominal: nominal.to_f64(),
+                    ratio: ratio.to_f64(),
+                });
             }
             self.design.check_period(h)?;
         }
