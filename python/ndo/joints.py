@@ -11,15 +11,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import ndo
-
 
 def joint_count(arm: object) -> int:
     """The number of joints of an arm: its ``dof``."""
     dof = getattr(arm, "dof", None)
-    if dof is None and isinstance(arm, ndo.TwoLinkArm):
-        # A binding whose TwoLinkArm predates the dof attribute.
-        dof = 2
     if isinstance(dof, bool) or not isinstance(dof, int) or dof < 1:
         raise TypeError(f"arm: {arm!r} does not say how many joints it has (dof = {dof!r})")
     return dof
