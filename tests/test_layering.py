@@ -7,8 +7,9 @@
 """
 
 import re
-import tomllib
 from pathlib import Path
+
+import tomllib
 
 ROOT = Path(__file__).resolve().parent.parent
 CRATES = ROOT / "crates"

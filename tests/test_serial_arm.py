@@ -113,7 +113,18 @@ def check_dynamics(chain: dict, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -
     g_pin = pinocchio.computeGeneralizedGravity(model, data, q)
     c_pin = pinocchio.rnea(model, data, q, v, np.zeros(n)) - g_pin
     ct_pin = pinocchio.computeCoriolisMatrix(model, data, q, v).T @ v
-    size = max(np.abs(g_pin).max(), np.abs(c_pin).max(), np.abs(ct_pin).max(), 1e-300)
+    # The torques' scale, floored by max |M| · max |q̇|², the size of a velocity term before
+    # cancellation: where g, C q̇ and Cᵀ q̇ all vanish (a lone joint turning a body about its
+    # own axis), what is left in either library is rounding of that size, ~1e-38 N·m in a
+    # draw with products of inertia of 1e-20, which a tolerance of 1e-10 of the vanishing
+    # values themselves (1e-48) would call a mismatch.
+    size = max(
+        np.abs(g_pin).max(),
+        np.abs(c_pin).max(),
+        np.abs(ct_pin).max(),
+        np.abs(m_pin).max() * np.abs(v).max() ** 2,
+        1e-300,
+    )
     np.testing.assert_allclose(arm.gravity_torque(q), g_pin, rtol=0, atol=RTOL * size)
     np.testing.assert_allclose(arm.coriolis_torque(q, v), c_pin, rtol=0, atol=RTOL * size)
     np.testing.assert_allclose(
@@ -123,9 +134,7 @@ def check_dynamics(chain: dict, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -
 
     a_pin = pinocchio.aba(model, data, q, v, tau)
     a_size = np.linalg.norm(np.linalg.inv(m_pin), 2) * (np.linalg.norm(tau) + 3 * size)
-    np.testing.assert_allclose(
-        arm.forward_dynamics(q, v, tau), a_pin, rtol=0, atol=RTOL * a_size
-    )
+    np.testing.assert_allclose(arm.forward_dynamics(q, v, tau), a_pin, rtol=0, atol=RTOL * a_size)
     tau_pin = pinocchio.rnea(model, data, q, v, a_pin)
     np.testing.assert_allclose(
         arm.inverse_dynamics(q, v, a_pin), tau_pin, rtol=0, atol=RTOL * max(size, 1.0)
@@ -190,7 +199,9 @@ def test_random_chains_of_every_length_match_pinocchio(chain, data):
 
 def test_inertia_as_six_urdf_numbers_is_the_tensor():
     chain = three_joint_chain()
-    six = np.array([[t[0, 0], t[0, 1], t[0, 2], t[1, 1], t[1, 2], t[2, 2]] for t in chain["inertia"]])
+    six = np.array(
+        [[t[0, 0], t[0, 1], t[0, 2], t[1, 1], t[1, 2], t[2, 2]] for t in chain["inertia"]]
+    )
     a = ndo_arm(chain)
     b = ndo_arm({**chain, "inertia": six})
     assert a == b
@@ -230,9 +241,7 @@ def test_dh_table_matches_its_frames_in_pinocchio():
             arm.gravity_torque(q), g_pin, rtol=0, atol=RTOL * np.abs(g_pin).max()
         )
         pinocchio.forwardKinematics(model, data, q)
-        np.testing.assert_allclose(
-            arm.body_pose(q, 2), data.oMi[3].homogeneous, rtol=0, atol=1e-12
-        )
+        np.testing.assert_allclose(arm.body_pose(q, 2), data.oMi[3].homogeneous, rtol=0, atol=1e-12)
 
 
 def closed_loop(chain: dict, load: np.ndarray, duration: float = 1.5):
@@ -281,7 +290,7 @@ def test_observer_on_a_three_joint_arm_finds_the_load(loaded_run):
     arm = ndo_arm(chain)
     observer = ndo.Observer(arm, c=40.0, dt=1e-3)
     assert observer.dof == 3
-    lower, upper = arm.inertia_bounds
+    _, upper = arm.inertia_bounds
     # ė = −c M⁻¹ e decays at least at c / max eig M: wait for e^-12 of the step.
     settle = 0.2 + 1e-3 + 12.0 * upper / 40.0
     assert settle < 1.2
