@@ -81,7 +81,7 @@ class Estimate:
 
 def estimate(
     log: str,
-    arm: ndo.TwoLinkArm,
+    arm: ndo.Arm,
     settings: ObserverSettings,
     velocity_filter: FilterSpec | None,
     output: OutputTarget,
@@ -142,9 +142,7 @@ def _first_pass(reader: LogReader, spool: ColumnSpool, report: Reporter) -> Step
     return stats
 
 
-def _observer(
-    arm: ndo.TwoLinkArm, settings: ObserverSettings, sample_time: SampleTime
-) -> ndo.Observer:
+def _observer(arm: ndo.Arm, settings: ObserverSettings, sample_time: SampleTime) -> ndo.Observer:
     """The observer at the log's h. A problem with h names the log (or --dt);
     one with a setting names the setting's source."""
     try:

@@ -156,7 +156,7 @@ class ObserverSettings:
             return getattr(self, argument)
         return None
 
-    def check(self, arm: ndo.TwoLinkArm) -> None:
+    def check(self, arm: ndo.Arm) -> None:
         """Refuses a bad gain or guard setting before any work is done (the
         method's stability depends on h, so it is checked with the log's)."""
         try:
