@@ -1,7 +1,7 @@
 """The command line's per-joint values, log columns and output columns follow
-the arm's joint count n, here n = 3 (an arm object with dof = 3: until the
-binding has an n-joint arm, the arm file can only describe two-link arms, so
-these tests work at the level of the functions that read n)."""
+the arm's joint count n, here n = 3, at the level of the functions that read n
+(an arm object with dof = 3 is all they need). tests/test_cli_serial.py runs
+the commands on a three-joint arm file end to end."""
 
 import argparse
 import re
@@ -231,17 +231,18 @@ def test_the_simulation_columns_of_three_joints():
 # --- what only the two-link arm has -------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    "command",
-    [
-        ["simulate", "--arm", "three.toml", "--duration", "0.1"],
-        ["certify", "--arm", "three.toml", "--dtheta2-max", "1", "--c", "5"],
-    ],
-)
-def test_commands_for_two_link_arms_refuse_three_joints_clearly(monkeypatch, capsys, command):
+def test_certify_refuses_three_joints_clearly(monkeypatch, capsys):
+    # ndo simulate takes any arm now (tests/test_cli_serial.py); the certificate stays the
+    # paper's two-link bound.
     monkeypatch.setattr(armfile, "load", lambda path: ArmFile(path, ThreeJoints()))
-    assert cli.main(command) == 2
+    assert main_certify("three.toml") == 2
     captured = capsys.readouterr()
     assert captured.out == ""
-    assert captured.err.startswith(f"ndo {command[0]}: error: three.toml: ndo {command[0]}: ")
-    assert captured.err.endswith("for two-link arms only; this arm has 3 joints\n")
+    assert captured.err == (
+        "ndo certify: error: three.toml: the certificate (eqs. 17, 23-29) is the paper's bound "
+        "for two-link arms only; this arm has 3 joints\n"
+    )
+
+
+def main_certify(path):
+    return cli.main(["certify", "--arm", path, "--dtheta2-max", "1", "--c", "5"])

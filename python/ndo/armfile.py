@@ -119,6 +119,8 @@ class ArmFile:
     path: str
     arm: ndo.Arm
     observer: dict[str, KeyValue] = field(default_factory=dict)
+    #: The line and column of the table that describes the arm.
+    arm_at: tuple[int | None, int | None] = (None, None)
 
     @property
     def c(self) -> float | None:
@@ -605,4 +607,5 @@ def load(path: str) -> ArmFile:
                     path, line, col, f"[observer] {key} = {parsed!r} must be one of {choices}"
                 )
         observer[key] = KeyValue(parsed, line, col)
-    return ArmFile(path=path, arm=arm, observer=observer)
+    arm_at = loc.table(given[0])
+    return ArmFile(path=path, arm=arm, observer=observer, arm_at=arm_at)

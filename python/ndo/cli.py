@@ -57,11 +57,15 @@ EXAMPLES = {
         "examples:\n"
         "  ndo simulate -o sim.csv --duration 4 --compensation\n"
         "  ndo simulate -o sim.csv --noise 0.05 --filter butterworth:20 --c 1 --figure sim.png\n"
-        "  ndo simulate -o sim.csv --load 2.0:0.1,0.0   # a 0.1 N·m load on link 1 from t = 2 s\n\n"
+        "  ndo simulate -o sim.csv --load 2.0:0.1,0.0   # a 0.1 N·m load on link 1 from t = 2 s\n"
+        "  ndo simulate -o sim.csv --arm three_joint.toml --load 1:0.5,-1,0.3 --noise 0.01\n\n"
         "The CSV is in the format ndo estimate reads, with the true disturbance\n"
         "(d1, d2, ...), the estimate (d1_hat, d2_hat, ...) and the references as extra\n"
-        "columns, one of each per joint. --amplitude, --period and --load's torque take\n"
-        "one value for every joint or one per joint."
+        "columns, one of each per joint. --amplitude, --period, --noise and --load's\n"
+        "torque take one value for every joint or one per joint (V1,V2,... or, but for\n"
+        "--load, V1 V2 ...). The default reference alternates the two-link arm's square\n"
+        "waves (0.5 rad every 4 s, 0.3 rad every 3 s) over the joints. The paper's friction\n"
+        "is the default on a two-link arm; a serial arm has none."
     ),
 }
 
@@ -100,6 +104,20 @@ def _numbers(text: str) -> tuple[float, ...]:
         return parse_numbers(text)
     except ValueError as err:
         raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def _positive_numbers(text: str) -> tuple[float, ...]:
+    values = _numbers(text)
+    if not all(math.isfinite(v) and v > 0 for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: every value must be a finite number > 0")
+    return values
+
+
+def _non_negative_numbers(text: str) -> tuple[float, ...]:
+    values = _numbers(text)
+    if not all(math.isfinite(v) and v >= 0 for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: every value must be a finite number >= 0")
+    return values
 
 
 def _count(text: str) -> int:
@@ -224,7 +242,12 @@ def _certify(args: argparse.Namespace) -> int:
 
     spec = armfile.load(args.arm)
     arm = spec.arm
-    _two_link_only(arm, args.arm, "ndo certify: the certificate (eqs. 17, 23-29) is the paper's")
+    _two_link_only(
+        arm,
+        args.arm,
+        spec.arm_at,
+        "the certificate (eqs. 17, 23-29) is the paper's bound for two-link arms only",
+    )
     w = args.dtheta2_max
     if args.rate is not None:
         c = ndo.design_gain(arm, w, args.rate)
@@ -277,16 +300,42 @@ DEFAULT_AMPLITUDE = (0.5, 0.3)
 DEFAULT_PERIOD = (4.0, 3.0)
 
 
-def _two_link_only(arm: Any, path: str | None, what: str) -> None:
+def default_reference(values: tuple[float, ...], n: int) -> tuple[float, ...]:
+    """The default amplitudes or periods for n joints: the two-link arm's,
+    alternating over the joints, as ndo.simulate's default reference."""
+    return tuple(values[i % len(values)] for i in range(n))
+
+
+def _flat(given: list[tuple[float, ...]] | None) -> tuple[float, ...] | None:
+    """An option's values, given as V1 V2 ..., V1,V2,... or both."""
+    return None if given is None else tuple(v for group in given for v in group)
+
+
+#: --friction's models; the paper's values (eqs. 31-34) are for two joints.
+FRICTIONS = ("revised", "coulomb-viscous", "none")
+
+
+def _friction(kind: str | None, arm: ndo.Arm, n: int) -> ndo.CoulombViscous | ndo.RevisedFriction:
+    """The plant's friction: by default the paper's revised model on its
+    two-link arm and none on other arms, as ndo.simulate's default."""
+    if kind is None:
+        kind = "revised" if isinstance(arm, ndo.TwoLinkArm) else "none"
+    if kind == "none":
+        return ndo.CoulombViscous((0.0,) * n, (0.0,) * n)
+    if n != 2:
+        raise OptionError(
+            f"--friction {kind}: the paper's friction (eqs. 31-34) has values for two joints; "
+            f"this arm has {joints_text(n)} (without --friction it has none)"
+        )
+    return ndo.RevisedFriction.paper() if kind == "revised" else ndo.CoulombViscous.paper()
+
+
+def _two_link_only(
+    arm: ndo.Arm, path: str, where: tuple[int | None, int | None], what: str
+) -> None:
     """Refuses an arm that is not a two-link arm, for what only those have."""
     if not isinstance(arm, ndo.TwoLinkArm):
-        n = joint_count(arm)
-        raise FileError(
-            path or "the arm",
-            None,
-            None,
-            f"{what} for two-link arms only; this arm has {joints_text(n)}",
-        )
+        raise FileError(path, *where, f"{what}; this arm has {joints_text(joint_count(arm))}")
 
 
 def _per_joint_option(
@@ -305,27 +354,32 @@ def _per_joint_option(
 def _simulate(args: argparse.Namespace) -> int:
     from ndo.logio import format_rows
 
-    arm = ndo.TwoLinkArm.default()
+    arm: ndo.Arm = ndo.TwoLinkArm.default()
     inputs = []
+    c, method = args.c, args.method
+    settings = None
     if args.arm:
         from ndo import armfile
+        from ndo.settings import ObserverSettings
 
-        arm = armfile.load(args.arm).arm
+        spec = armfile.load(args.arm)
+        arm = spec.arm
         inputs.append(("arm file", args.arm))
-    # ndo.simulate runs the paper's two-link closed loop (its friction models,
-    # references and computed-torque controller are for two joints).
-    _two_link_only(arm, args.arm, "ndo simulate: ndo.simulate runs the paper's closed loop")
+        # The flags override the file's [observer] c and method, as for ndo
+        # estimate (its guard keys are for logs; a simulation has no faults).
+        settings = ObserverSettings.resolve(args, spec)
+        c, method = settings.c.value, settings.method.value
     n = joint_count(arm)
-    amplitude = _per_joint_option("--amplitude", args.amplitude, DEFAULT_AMPLITUDE, n)
-    period = _per_joint_option("--period", args.period, DEFAULT_PERIOD, n)
+    amplitude = _per_joint_option(
+        "--amplitude", _flat(args.amplitude), default_reference(DEFAULT_AMPLITUDE, n), n
+    )
+    period = _per_joint_option(
+        "--period", _flat(args.period), default_reference(DEFAULT_PERIOD, n), n
+    )
+    noise = _per_joint_option("--noise", _flat(args.noise), (0.0,), n)
     load = args.load.step(n) if args.load is not None else None
+    friction = _friction(args.friction, arm, n)
     plotting, figure_format = _figure_support(args) if args.figure else (None, "png")
-    frictions: dict[str, ndo.CoulombViscous | ndo.RevisedFriction] = {
-        "revised": ndo.RevisedFriction.paper(),
-        "coulomb-viscous": ndo.CoulombViscous.paper(),
-        "none": ndo.CoulombViscous((0.0,) * n, (0.0,) * n),
-    }
-    friction = frictions[args.friction]
     vf = (args.filter.kind, args.filter.cutoff_hz) if args.filter else None
     with ExitStack() as stack:
         # Both outputs are staged before the run, so that a bad path is
@@ -336,21 +390,27 @@ def _simulate(args: argparse.Namespace) -> int:
             figure = stack.enter_context(
                 OutputTarget(args.figure, option="--figure", inputs=inputs)
             )
-        sim = ndo.simulate(
-            arm,
-            friction=friction,
-            c=args.c,
-            method=args.method,
-            compensation=args.compensation,
-            dt=args.dt,
-            plant_dt=args.plant_dt,
-            duration=args.duration,
-            load=load,
-            velocity_noise=(args.noise,) * n,
-            seed=args.seed,
-            velocity_filter=vf,
-            reference=[ndo.Square(a, p) for a, p in zip(amplitude, period, strict=True)],
-        )
+        try:
+            sim = ndo.simulate(
+                arm,
+                friction=friction,
+                c=c,
+                method=method,
+                compensation=args.compensation,
+                dt=args.dt,
+                plant_dt=args.plant_dt,
+                duration=args.duration,
+                load=load,
+                velocity_noise=noise,
+                seed=args.seed,
+                velocity_filter=vf,
+                reference=[ndo.Square(a, p) for a, p in zip(amplitude, period, strict=True)],
+            )
+        except ndo.NdoError as err:
+            setting = settings.for_argument(err.argument) if settings else None
+            if setting is None:
+                raise
+            raise setting.error(err) from err
         csv.write(",".join(simulation_columns(n)) + "\n")
         cols = [sim.t]
         for array in (sim.theta, sim.dtheta_measured, sim.u, sim.d, sim.d_hat):
@@ -471,7 +531,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("log", metavar="LOG.csv", help="the log; - reads stdin")
     p.add_argument(
-        "--arm", required=True, metavar="ARM.toml", help="the arm model ([arm] or [links])"
+        "--arm",
+        required=True,
+        metavar="ARM.toml",
+        help="the arm model ([arm], [links] or [serial])",
     )
     p.add_argument("--c", type=_positive, help="observer gain (overrides [observer] c)")
     p.add_argument("--method", choices=ndo.METHODS, help="discretization")
@@ -548,13 +611,17 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "simulate",
         help="simulate the closed loop and write a log",
-        description="Simulate the paper's closed loop and write a CSV log.",
+        description="Simulate the paper's closed loop (computed-torque control of a "
+        "square-wave reference, the NDO beside it) on the default arm or ARM.toml's, and "
+        "write a CSV log.",
         epilog=EXAMPLES["simulate"],
         formatter_class=fmt,
     )
     p.add_argument("-o", "--output", metavar="OUT.csv", help="output file (default or -: stdout)")
     p.add_argument(
-        "--arm", metavar="ARM.toml", help="plant and model arm (default: the default arm)"
+        "--arm",
+        metavar="ARM.toml",
+        help="plant and model arm, any of [arm], [links] or [serial] (default: the default arm)",
     )
     p.add_argument("--duration", type=_positive, default=8.0, help="s (default 8)")
     p.add_argument(
@@ -563,11 +630,35 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--plant-dt", type=_positive, default=1e-4, help="RK4 plant step, s (default 1e-4)"
     )
-    p.add_argument("--c", type=_positive, default=None, help="observer gain (default 50)")
-    p.add_argument("--method", choices=ndo.METHODS, default=None)
+    p.add_argument(
+        "--c",
+        type=_positive,
+        default=None,
+        help="observer gain (default: ARM.toml's [observer] c, else 50)",
+    )
+    p.add_argument(
+        "--method",
+        choices=ndo.METHODS,
+        default=None,
+        help="discretization (default: ARM.toml's [observer] method, else foh)",
+    )
     p.add_argument("--compensation", action="store_true", help="feed the estimate forward (Fig. 7)")
-    p.add_argument("--friction", choices=("revised", "coulomb-viscous", "none"), default="revised")
-    p.add_argument("--noise", type=_non_negative, default=0.0, help="tachometer noise std, rad/s")
+    p.add_argument(
+        "--friction",
+        choices=FRICTIONS,
+        default=None,
+        help="the plant's friction, the paper's models (two joints) or none (default: revised "
+        "on a two-link arm, none on a serial arm)",
+    )
+    p.add_argument(
+        "--noise",
+        type=_non_negative_numbers,
+        nargs="+",
+        default=None,
+        metavar="S",
+        help="tachometer noise standard deviation, rad/s: one for every joint, or one per joint "
+        "(default 0)",
+    )
     p.add_argument("--filter", type=_filter, default=None, metavar="KIND[:HZ]")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument(
@@ -580,21 +671,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--amplitude",
-        type=_number,
+        type=_numbers,
         nargs="+",
         default=None,
         metavar="A",
         help="square-wave reference amplitudes, rad: one for every joint, or one per joint "
-        f"(default {' '.join(number(a) for a in DEFAULT_AMPLITUDE)})",
+        f"(default {' '.join(number(a) for a in DEFAULT_AMPLITUDE)}, alternating over the joints)",
     )
     p.add_argument(
         "--period",
-        type=_positive,
+        type=_positive_numbers,
         nargs="+",
         default=None,
         metavar="P",
         help="square-wave reference periods, s: one for every joint, or one per joint "
-        f"(default {' '.join(number(p) for p in DEFAULT_PERIOD)})",
+        f"(default {' '.join(number(p) for p in DEFAULT_PERIOD)}, alternating over the joints)",
     )
     p.add_argument("--figure", metavar="FIG.png", help="also write a figure of the run")
     p.set_defaults(func=_simulate)
