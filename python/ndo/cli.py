@@ -31,7 +31,8 @@ EXAMPLES = {
         "examples:\n"
         "  ndo estimate log.csv --arm arm.toml -o friction.csv\n"
         "  ndo estimate log.csv --arm arm.toml --c 5 --filter butterworth:30 > friction.csv\n"
-        "  ndo estimate - --arm arm.toml --u-max 20,10 --on-fault hold -o - < log.csv\n\n"
+        "  ndo estimate - --arm arm.toml --u-max 20,10 --on-fault hold -o - < log.csv\n"
+        "  ndo estimate log3.csv --arm three_joint.toml -o d_hat.csv   # a 3-joint [serial] arm\n\n"
         "LOG.csv (- for stdin) has a header with at least t and, per joint i of the arm,\n"
         "theta<i>, dtheta<i> and u<i> (s, rad, rad/s, input units; t, theta1, theta2,\n"
         "dtheta1, dtheta2, u1, u2 for a two-link arm); row k's u is the input applied\n"
@@ -591,7 +592,8 @@ def build_parser() -> argparse.ArgumentParser:
         "certify",
         help="the stability certificate of a gain, or a gain for a rate",
         description="Print c_min, q1, q2, q3 and the guaranteed rates (eqs. 17, "
-        "27-29), or design c for a wanted rate.",
+        "27-29), or design c for a wanted rate. The certificate is the paper's bound for "
+        "two-link arms ([arm] or [links]); a [serial] arm has none.",
         epilog=EXAMPLES["certify"],
         formatter_class=fmt,
     )
