@@ -406,9 +406,7 @@ class Observer:
         ignores u. Raises InputError for a bad or non-finite value, leaving
         the observer unchanged.
         """
-    def step_dt(
-        self, theta: _Joints, dtheta: _Joints, u: _Joints, dt: float
-    ) -> tuple[float, ...]:
+    def step_dt(self, theta: _Joints, dtheta: _Joints, u: _Joints, dt: float) -> tuple[float, ...]:
         """step() over a period of length dt, for irregular sampling."""
     @property
     def estimate(self) -> _Vector:
@@ -480,9 +478,7 @@ def certificate(arm: _Arm, c: float, dtheta2_max: float) -> Certificate:
     """The paper's guarantee (eqs. 17, 23–29) for the gain c on a two-link
     arm while |θ̇2| ≤ dtheta2_max (rad/s)."""
 
-def stability_limit(
-    arm: _Arm, c: float, method: _Method = "foh"
-) -> tuple[float | None, float]:
+def stability_limit(arm: _Arm, c: float, method: _Method = "foh") -> tuple[float | None, float]:
     """(max_stable_dt, max_eigenvalue): the largest sample time at which the
     method keeps every mode of ė = −L e decaying (None for foh and zoh) and
     the largest |λ(L)| over the arm's configurations, 1/s."""
