@@ -108,6 +108,29 @@ macro_rules! dispatch {
         }
         pub(crate) use with_joints;
 
+        /// `with_same_arm!(arm, observer, a, o => body, otherwise)`: `body`
+        /// with `a` and `o` bound to the arm and the observer when both hold
+        /// the same variant (the same arm type and joint count), so that the
+        /// body runs on concrete types; `otherwise` for any other pair.
+        macro_rules! with_same_arm {
+            ($d arm:expr, $d observer:expr, $d a:ident, $d o:ident => $d body:expr, $d otherwise:expr) => {
+                match ($d arm, $d observer) {
+                    (
+                        $crate::dispatch::AnyArm::TwoLink($d a),
+                        $crate::dispatch::AnyObserver::TwoLink($d o),
+                    ) => $d body,
+                    $(
+                        (
+                            $crate::dispatch::AnyArm::$variant($d a),
+                            $crate::dispatch::AnyObserver::$variant($d o),
+                        ) => $d body,
+                    )+
+                    ($d a, $d o) => $d otherwise(($d a, $d o)),
+                }
+            };
+        }
+        pub(crate) use with_same_arm;
+
         /// `with_observer!(value, o, N => body)`: `body` with `o` bound to
         /// the observer inside `value` (an [`AnyObserver`], by value or
         /// reference) and `N` its joint count.

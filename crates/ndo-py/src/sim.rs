@@ -13,7 +13,7 @@ use pyo3::types::PyTuple;
 
 use crate::arm::arm_argument;
 use crate::convert::{py_repr, reserve_rows, rows_array, table, vector_or};
-use crate::dispatch::{AnyArm, AnyObserver, with_arm, with_observer};
+use crate::dispatch::{AnyArm, AnyObserver, with_arm, with_observer, with_same_arm};
 use crate::errors::{NdoResult, parameter};
 use crate::friction::friction_model;
 use crate::observer::{ChenSettings, GainSpec, PyObserver, method};
@@ -389,7 +389,11 @@ pub fn simulate(
         )
         .into());
     }
-    with_observer!(observer, o, N => args.run(py, Plant::<N>(plant), o))
+    // The same arm for plant and model runs on the concrete arm type, as
+    // fast as the core; a plant of another type goes through [`Plant`].
+    with_same_arm!(plant, observer, p, o => args.run(py, p, o), |(p, o): (AnyArm, AnyObserver)| {
+        with_observer!(o, o, N => args.run(py, Plant::<N>(p), o))
+    })
 }
 
 /// The plant as an `Arm<f64, N>` whatever arm it is, for an observer of N
@@ -497,13 +501,14 @@ struct Settings<'a, 'py> {
 }
 
 impl Settings<'_, '_> {
-    fn run<X, const N: usize>(
+    fn run<P, X, const N: usize>(
         self,
         py: Python<'_>,
-        plant: Plant<N>,
+        plant: P,
         observer: ChenObserver<f64, X, N>,
     ) -> NdoResult<PySimResult>
     where
+        P: Arm<f64, N> + Send,
         X: Arm<f64, N> + Send,
     {
         let reference = match self.reference.filter(|r| !r.is_none()) {

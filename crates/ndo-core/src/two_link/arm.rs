@@ -364,8 +364,9 @@ impl<T: Scalar> Arm<T, 2> for TwoLinkArm<T> {
     }
 
     /// Closed-form 2×2 inverse; the determinant is bounded away from zero by
-    /// construction, so this never fails for a validated arm.
-    #[inline]
+    /// construction, so this never fails for a validated arm. Always inlined:
+    /// it is on every step's path, and out of line it costs the step ~5 %.
+    #[inline(always)]
     fn inertia_and_inverse(&self, theta: &SVector<T, 2>) -> Option<(Matrix2<T>, Matrix2<T>)> {
         let j = self.inertia_from_cos(theta[1].cos());
         let det = j[(0, 0)] * j[(1, 1)] - j[(0, 1)] * j[(1, 0)];
