@@ -476,7 +476,35 @@ impl PyObserver {
         dt: Option<&Bound<'py, PyAny>>,
         u0: Option<&Bound<'py, PyAny>>,
     ) -> NdoResult<Bound<'py, PyArray2<f64>>> {
-        self.run_dispatch(py, theta, dtheta, u, dt, u0)
+        let mut guard = self.lock()?;
+        with_observer!(&mut *guard, o, N => {
+            let u_before = optional_vector::<N>(u0, "u0")?;
+            let theta = rows::<N>(theta, "theta")?;
+            let dtheta = rows::<N>(dtheta, "dtheta")?;
+            let u = rows::<N>(u, "u")?;
+            let n = theta.shape()[0];
+            for (arr, name) in [(&dtheta, "dtheta"), (&u, "u")] {
+                let m = arr.shape()[0];
+                if m != n {
+                    return Err(input(name, format!("{name} has {m} rows but theta has {n}")).into());
+                }
+            }
+            let dt = match dt.filter(|o| !o.is_none()) {
+                None => None,
+                Some(obj) => Some(column(obj, "dt", n)?),
+            };
+            let mut out = reserve_rows::<N>(n, "Observer.run")?;
+            let (th, w, uu) = (theta.as_array(), dtheta.as_array(), u.as_array());
+            let dts = dt.as_ref().map(|a| a.as_array());
+            let row = |k: usize| LogRow {
+                theta: SVector::<f64, N>::from_fn(|i, _| th[(k, i)]),
+                dtheta: SVector::<f64, N>::from_fn(|i, _| w[(k, i)]),
+                u: SVector::<f64, N>::from_fn(|i, _| uu[(k, i)]),
+                dt: dts.as_ref().map(|d| d[k]),
+            };
+            py.detach(|| o.run_log(n, u_before, row, |_, d| out.extend_from_slice(d.as_slice())))?;
+            Ok(rows_array::<N>(py, out)?)
+        })
     }
 
     /// certificate(dtheta2_max) -> Certificate
@@ -583,46 +611,6 @@ impl PyObserver {
                 Some(h) => o.step_dt(th, w, u, h)?,
             };
             Ok(PyTuple::new(py, d.iter())?)
-        })
-    }
-
-    fn run_dispatch<'py>(
-        &self,
-        py: Python<'py>,
-        theta: &Bound<'py, PyAny>,
-        dtheta: &Bound<'py, PyAny>,
-        u: &Bound<'py, PyAny>,
-        dt: Option<&Bound<'py, PyAny>>,
-        u0: Option<&Bound<'py, PyAny>>,
-    ) -> NdoResult<Bound<'py, PyArray2<f64>>> {
-        let mut guard = self.lock()?;
-        with_observer!(&mut *guard, o, N => {
-            let u_before = optional_vector::<N>(u0, "u0")?;
-            let theta = rows::<N>(theta, "theta")?;
-            let dtheta = rows::<N>(dtheta, "dtheta")?;
-            let u = rows::<N>(u, "u")?;
-            let n = theta.shape()[0];
-            for (arr, name) in [(&dtheta, "dtheta"), (&u, "u")] {
-                let m = arr.shape()[0];
-                if m != n {
-                    return Err(input(name, format!("{name} has {m} rows but theta has {n}")).into());
-                }
-            }
-            let dt = match dt.filter(|o| !o.is_none()) {
-                None => None,
-                Some(obj) => Some(column(obj, "dt", n)?),
-            };
-            let mut out = reserve_rows::<N>(n, "Observer.run")?;
-            let (th, w, uu) = (theta.as_array(), dtheta.as_array(), u.as_array());
-            let dts = dt.as_ref().map(|a| a.as_array());
-            let row = |k: usize| LogRow {
-                theta: SVector::<f64, N>::from_fn(|i, _| th[(k, i)]),
-                dtheta: SVector::<f64, N>::from_fn(|i, _| w[(k, i)]),
-                u: SVector::<f64, N>::from_fn(|i, _| uu[(k, i)]),
-                dt: dts.as_ref().map(|d| d[k]),
-            };
-            py.detach(|| o.run_log(n, u_before, row, |_, d| out.extend_from_slice(d.as_slice())))?;
-            Ok(rows_array::<N>(py, out)?)
         })
     }
 }

@@ -186,7 +186,7 @@ fn per_joint(
 struct Common<'a, 'py> {
     mass: &'a Bound<'py, PyAny>,
     com: Option<&'a Bound<'py, PyAny>>,
-    inertia: &'a Bound<'py, PyAny>,
+    inertia: Option<&'a Bound<'py, PyAny>>,
     joint_type: Option<&'a Bound<'py, PyAny>>,
     gravity: Option<&'a Bound<'py, PyAny>>,
     armature: Option<&'a Bound<'py, PyAny>>,
@@ -229,7 +229,7 @@ impl Common<'_, '_> {
             frames: frames(dof)?,
             mass,
             com,
-            inertia: inertias(self.inertia, dof)?,
+            inertia: inertias(&required(self.inertia, "inertia")?, dof)?,
             gravity,
             armature: per_joint(self.armature, "armature", dof, 0.0, false)?,
             limits: (0..dof)
@@ -300,11 +300,10 @@ impl PySerialArm {
         velocity: Option<&Bound<'_, PyAny>>,
         effort: Option<&Bound<'_, PyAny>>,
     ) -> NdoResult<PyClassInitializer<Self>> {
-        let inertia = required(inertia, "inertia")?;
         let common = Common {
             mass,
             com,
-            inertia: &inertia,
+            inertia,
             joint_type,
             gravity,
             armature,
@@ -371,11 +370,10 @@ impl PySerialArm {
                 .into());
             }
         };
-        let inertia = required(inertia, "inertia")?;
         let common = Common {
             mass,
             com,
-            inertia: &inertia,
+            inertia,
             joint_type,
             gravity,
             armature,

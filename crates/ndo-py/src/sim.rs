@@ -474,12 +474,8 @@ impl<const N: usize> Arm<f64, N> for Plant<N> {
     }
 
     fn inertia_bounds(&self) -> InertiaBounds<f64> {
-        dispatch_bounds(&self.0)
+        with_arm!(&self.0, a, M => a.inertia_bounds())
     }
-}
-
-fn dispatch_bounds(arm: &AnyArm) -> InertiaBounds<f64> {
-    with_arm!(arm, a, M => a.inertia_bounds())
 }
 
 /// simulate's arguments once the plant and the observer are known.
