@@ -411,19 +411,22 @@ pub(crate) fn check_sample_time<T: crate::Scalar>(h: T) -> Result<T, Error> {
     }
 }
 
-/// The first entry x of `v` with |x| > [`Scalar::ceiling`](crate::Scalar::ceiling)
-/// or x not finite, with its index and value: the one pass that
+/// Hands the first entry x of `v` with |x| > [`Scalar::ceiling`](crate::Scalar::ceiling)
+/// or x not finite, with its index, to `fail`: the one pass that
 /// [`check_ceiling`] and [`check_input`] share. The test is written
 /// !(|x| ≤ ceiling) so that NaN fails it too.
 #[inline(always)]
-fn beyond_ceiling<T: crate::Scalar, const N: usize>(
+fn scan_ceiling<T: crate::Scalar, const N: usize>(
     v: &nalgebra::SVector<T, N>,
-) -> Option<(usize, f64)> {
+    fail: impl FnOnce(usize, f64, f64) -> Error,
+) -> Result<(), Error> {
     let ceiling = T::ceiling();
-    v.iter()
-        .enumerate()
-        .find(|(_, x)| !(x.abs() <= ceiling))
-        .map(|(index, x)| (index, x.to_f64()))
+    for index in 0..N {
+        if !(v[index].abs() <= ceiling) {
+            return Err(fail(index, v[index].to_f64(), ceiling.to_f64()));
+        }
+    }
+    Ok(())
 }
 
 /// Rejects a vector with an entry beyond ±[`Scalar::ceiling`](crate::Scalar::ceiling)
@@ -434,13 +437,14 @@ pub(crate) fn check_ceiling<T: crate::Scalar, const N: usize>(
     name: &'static str,
     v: &nalgebra::SVector<T, N>,
 ) -> Result<(), Error> {
-    match beyond_ceiling(v) {
-        None => Ok(()),
-        Some((index, value)) => Err(overflow(name, index, value, T::ceiling().to_f64())),
-    }
+    scan_ceiling(v, |index, value, limit| overflow(name, index, value, limit))
 }
 
+// The error constructors are kept out of line: inlined, LLVM merged the
+// failure exits of every check in a step and prepared their operands on the
+// accepted path (measured with callgrind: 19 more instructions per step).
 #[cold]
+#[inline(never)]
 fn overflow(name: &'static str, index: usize, value: f64, limit: f64) -> Error {
     Error::Overflow {
         name,
@@ -458,13 +462,13 @@ pub(crate) fn check_input<T: crate::Scalar, const N: usize>(
     name: &'static str,
     v: &nalgebra::SVector<T, N>,
 ) -> Result<(), Error> {
-    match beyond_ceiling(v) {
-        None => Ok(()),
-        Some((index, value)) => Err(input_error(name, index, value, T::ceiling().to_f64())),
-    }
+    scan_ceiling(v, |index, value, limit| {
+        input_error(name, index, value, limit)
+    })
 }
 
 #[cold]
+#[inline(never)]
 fn input_error(name: &'static str, index: usize, value: f64, limit: f64) -> Error {
     if value.is_finite() {
         Error::Overflow {

@@ -256,10 +256,12 @@ impl<T: Scalar, D: Design<T, N>, const N: usize> Observer<T, D, N> {
         let mut estimate = next.estimate();
         check_ceiling("estimate", &estimate)?;
         let mut saturated = false;
+        // Index loops over 0..N: nalgebra's zipped iterators were left as an
+        // out-of-line loop called from the step.
         if let Some(bound) = &self.guard.saturation {
-            for (d, b) in estimate.iter_mut().zip(bound.iter()) {
-                if d.abs() > *b {
-                    *d = d.clamp(-*b, *b);
+            for i in 0..N {
+                if estimate[i].abs() > bound[i] {
+                    estimate[i] = estimate[i].clamp(-bound[i], bound[i]);
                     saturated = true;
                 }
             }
@@ -268,7 +270,7 @@ impl<T: Scalar, D: Design<T, N>, const N: usize> Observer<T, D, N> {
             }
         }
         let uncertified = match &self.guard.certified_dtheta_max {
-            Some(limit) => dtheta.iter().zip(limit.iter()).any(|(w, l)| w.abs() > *l),
+            Some(limit) => (0..N).any(|i| dtheta[i].abs() > limit[i]),
             None => false,
         };
         Ok((next, update.lambda_h, uncertified, saturated))
@@ -465,13 +467,13 @@ fn check_limit<T: Scalar, const N: usize>(
     v: &SVector<T, N>,
     limit: &SVector<T, N>,
 ) -> Result<(), Error> {
-    for (index, (x, l)) in v.iter().zip(limit.iter()).enumerate() {
-        if x.abs() > *l {
+    for index in 0..N {
+        if v[index].abs() > limit[index] {
             return Err(Error::OutOfRange {
                 name,
                 index,
-                value: x.to_f64(),
-                limit: l.to_f64(),
+                value: v[index].to_f64(),
+                limit: limit[index].to_f64(),
             });
         }
     }
