@@ -247,6 +247,18 @@ pub fn array1<'py, const N: usize>(
     PyArray1::from_slice(py, v.as_slice())
 }
 
+/// A tuple of N floats, as `step` returns d̂. Two joints take PyO3's
+/// fixed-size tuple path, which skips the length checks of the iterator one.
+pub fn float_tuple<'py, const N: usize>(
+    py: Python<'py>,
+    v: &SVector<f64, N>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    match *v.as_slice() {
+        [a, b] => (a, b).into_pyobject(py),
+        ref all => PyTuple::new(py, all),
+    }
+}
+
 /// A (N, N) float64 array, row-major as printed.
 pub fn matrix<'py, const N: usize>(
     py: Python<'py>,

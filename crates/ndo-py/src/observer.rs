@@ -13,7 +13,8 @@ use pyo3::types::{PyDict, PyTuple};
 
 use crate::arm::arm_argument;
 use crate::convert::{
-    array1, column, matrix, optional_vector, py_repr, reserve_rows, rows, rows_array, vector,
+    array1, column, float_tuple, matrix, optional_vector, py_repr, reserve_rows, rows, rows_array,
+    vector,
 };
 use crate::dispatch::AnyObserver;
 use crate::dispatch::{with_arm, with_observer};
@@ -610,7 +611,7 @@ impl PyObserver {
                 None => o.step(th, w, u)?,
                 Some(h) => o.step_dt(th, w, u, h)?,
             };
-            Ok(PyTuple::new(py, d.iter())?)
+            Ok(float_tuple(py, &d)?)
         })
     }
 }
