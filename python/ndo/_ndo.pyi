@@ -12,6 +12,7 @@ Conventions shared by every function here:
   the argument and its value; an observer that raised is unchanged.
 """
 
+import os
 from collections.abc import Sequence
 from typing import Final, Literal, Self, TypeAlias, final
 
@@ -57,6 +58,7 @@ __all__ = [
     "Square",
     "TwoLinkArm",
     "UnstableMethodError",
+    "UrdfError",
     "VelocityFilter",
     "__version__",
     "_heap_allocations",
@@ -95,6 +97,9 @@ class NdoError(ValueError):
 
 class ParameterError(NdoError):
     """A constructor or function parameter is invalid."""
+
+class UrdfError(ParameterError):
+    """A URDF model, or the chain asked of it, is unusable (element, line, problem)."""
 
 class UnstableMethodError(ParameterError):
     """The method cannot keep the observer stable at this gain and sample time.
@@ -239,6 +244,41 @@ class SerialArm(Arm):
         effort: _Array | None = None,
     ) -> SerialArm:
         """A chain from a Denavit–Hartenberg table (a, alpha, d, theta per joint)."""
+    @classmethod
+    def from_urdf(
+        cls,
+        path: str | os.PathLike[str],
+        base: str | None = None,
+        tip: str | None = None,
+        *,
+        armature: _Array | None = None,
+        gravity: _Array | None = None,
+    ) -> SerialArm:
+        """The chain of a URDF file from `base` to `tip`, fixed links merged."""
+    @classmethod
+    def from_urdf_string(
+        cls,
+        text: str,
+        base: str | None = None,
+        tip: str | None = None,
+        *,
+        armature: _Array | None = None,
+        gravity: _Array | None = None,
+    ) -> SerialArm:
+        """As from_urdf, from the document's text."""
+    @property
+    def joint_names(self) -> list[str] | None: ...
+    @property
+    def links(self) -> tuple[str, str] | None:
+        """(base, tip) link names of a URDF chain."""
+    @property
+    def body_links(self) -> list[list[str]] | None: ...
+    @property
+    def locked_joints(self) -> list[str]: ...
+    @property
+    def damping(self) -> _Vector: ...
+    @property
+    def friction(self) -> _Vector: ...
     @property
     def joint_type(self) -> list[str]: ...
     @property

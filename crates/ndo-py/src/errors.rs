@@ -28,6 +28,13 @@ pyo3::create_exception!(
 );
 pyo3::create_exception!(
     ndo._ndo,
+    UrdfError,
+    ParameterError,
+    "A URDF model, or the chain asked of it, is unusable: the message names the element, its \
+     line and the problem (argument is 'urdf', or 'base' / 'tip' for a bad link choice)."
+);
+pyo3::create_exception!(
+    ndo._ndo,
     UnstableMethodError,
     ParameterError,
     "The discretization cannot keep the observer stable at this gain and sample time; \
@@ -107,6 +114,22 @@ impl From<ndo_sim::SimError> for BindingError {
             ndo_sim::SimError::Invalid(error) => BindingError::Core { error, row: None },
             diverged => BindingError::Py(SimulationError::new_err(diverged.to_string())),
         }
+    }
+}
+
+impl From<ndo_urdf::UrdfError> for BindingError {
+    fn from(e: ndo_urdf::UrdfError) -> Self {
+        use ndo_urdf::UrdfError as U;
+        let argument = match &e {
+            U::NoSuchLink { role, .. } => *role,
+            U::TipNotBelowBase { .. } | U::Branch { .. } => "tip",
+            U::Io { .. } => "path",
+            _ => "urdf",
+        };
+        if let U::Io { .. } = e {
+            return BindingError::Py(pyo3::exceptions::PyOSError::new_err(e.to_string()));
+        }
+        BindingError::Py(own(UrdfError::new_err(e.to_string()), argument, None))
     }
 }
 

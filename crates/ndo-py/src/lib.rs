@@ -18,6 +18,7 @@ mod metrics;
 mod observer;
 mod serial_arm;
 mod sim;
+mod urdf_source;
 
 #[pyo3::pymodule(name = "_ndo", module = "ndo")]
 mod ndo_module {
@@ -30,7 +31,7 @@ mod ndo_module {
     #[pymodule_export]
     use super::errors::{
         ConcurrentUseError, InputError, NdoError, ParameterError, SimulationError,
-        UnstableMethodError,
+        UnstableMethodError, UrdfError,
     };
     #[pymodule_export]
     use super::filter::PyVelocityFilter;

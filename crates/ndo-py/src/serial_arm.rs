@@ -15,6 +15,7 @@ use crate::convert::{array1, finite_vector, py_repr, table};
 use crate::dispatch::with_serial;
 use crate::dispatch::{AnyArm, MAX_JOINTS, SerialBuilder};
 use crate::errors::{NdoResult, parameter};
+use crate::urdf_source::{UrdfBuild, UrdfSource};
 
 /// Where the joint frames come from.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,6 +34,9 @@ enum Frames {
         theta: Vec<f64>,
         convention: DhConvention,
     },
+    /// Read from a URDF file: the arm is built from the chain of
+    /// [`UrdfSource`], and pickled as that source.
+    File,
 }
 
 /// Everything a `SerialArm` was built from, as given: the arm is rebuilt from
@@ -113,6 +117,11 @@ impl SerialBuilder for SerialSpec {
                         .with_tip(*arm.tip()),
                 )
             }
+            Frames::File => Err(parameter(
+                "urdf",
+                "a URDF arm is built from its file, not from arrays".to_owned(),
+            )
+            .into()),
         }
     }
 }
@@ -266,6 +275,8 @@ impl Common<'_, '_> {
 #[pyclass(name = "SerialArm", module = "ndo._ndo", extends = PyArm, frozen)]
 pub struct PySerialArm {
     spec: Arc<SerialSpec>,
+    /// Where the arm came from, if it was read from URDF.
+    urdf: Option<Arc<UrdfSource>>,
 }
 
 impl PySerialArm {
@@ -273,6 +284,65 @@ impl PySerialArm {
         let arm = AnyArm::serial(spec.dof, &spec)?;
         Ok(PyClassInitializer::from(PyArm::of(arm)).add_subclass(Self {
             spec: Arc::new(spec),
+            urdf: None,
+        }))
+    }
+
+    /// The arm of a URDF chain, with the caller's armature and gravity.
+    fn from_source(
+        source: UrdfSource,
+        armature: Option<&Bound<'_, PyAny>>,
+        gravity: Option<&Bound<'_, PyAny>>,
+    ) -> NdoResult<PyClassInitializer<Self>> {
+        let chain = &source.chain;
+        let dof = chain.dof();
+        if dof > MAX_JOINTS {
+            return Err(ndo_urdf::UrdfError::JointCount {
+                found: dof,
+                max: MAX_JOINTS,
+            }
+            .into());
+        }
+        let armature = per_joint(armature, "armature", dof, 0.0, false)?;
+        let gravity = match gravity.filter(|o| !o.is_none()) {
+            None => [0.0, 0.0, -9.81],
+            Some(g) => finite_vector::<3>(g, "gravity")?.into(),
+        };
+        let build = UrdfBuild {
+            chain,
+            gravity,
+            armature: &armature,
+        };
+        let arm = AnyArm::serial(dof, &build)?;
+        let spec = SerialSpec {
+            dof,
+            kinds: chain.joints.iter().map(|j| j.joint.kind).collect(),
+            frames: Frames::File,
+            mass: chain.bodies.iter().map(|b| b.mass).collect(),
+            com: chain
+                .bodies
+                .iter()
+                .flat_map(|b| b.com.iter().copied())
+                .collect(),
+            inertia: chain
+                .bodies
+                .iter()
+                .flat_map(|b| b.inertia.transpose().iter().copied().collect::<Vec<_>>())
+                .collect(),
+            gravity,
+            armature,
+            limits: chain
+                .joints
+                .iter()
+                .map(|j| {
+                    let l = &j.limits;
+                    [l.lower, l.upper, l.velocity, l.effort]
+                })
+                .collect(),
+        };
+        Ok(PyClassInitializer::from(PyArm::of(arm)).add_subclass(Self {
+            spec: Arc::new(spec),
+            urdf: Some(Arc::new(source)),
         }))
     }
 }
@@ -394,6 +464,113 @@ impl PySerialArm {
         Ok(Bound::new(cls.py(), Self::from_spec(spec)?)?)
     }
 
+    /// SerialArm.from_urdf(path, base=None, tip=None, *, armature=None,
+    ///                     gravity=(0, 0, -9.81))
+    ///
+    /// The serial chain of a URDF file from link `base` (default: the root)
+    /// to link `tip` (default: down the moving joints while they do not
+    /// branch). Fixed joints are folded into the frames and their links
+    /// merged into the body they ride on; branches off the chain and links
+    /// below the tip ride along, a moving joint among them locked at q = 0
+    /// (`locked_joints`). armature (reflected rotor inertia per joint, which
+    /// URDF has no field for) is added to M's diagonal; gravity is in the
+    /// base link's frame, m/s². The file's limits become the arm's limits and
+    /// `<dynamics damping friction>` are kept as `damping` and `friction`.
+    ///
+    /// Raises UrdfError naming the element, its line and the problem (a
+    /// missing inertial, a branch when no tip is given, a mimic or floating
+    /// joint on the chain, an unphysical inertia, an unknown base or tip),
+    /// and OSError if the file cannot be read.
+    #[classmethod]
+    #[pyo3(signature = (path, base=None, tip=None, *, armature=None, gravity=None))]
+    fn from_urdf<'py>(
+        cls: &Bound<'py, PyType>,
+        path: std::path::PathBuf,
+        base: Option<String>,
+        tip: Option<String>,
+        armature: Option<&Bound<'_, PyAny>>,
+        gravity: Option<&Bound<'_, PyAny>>,
+    ) -> NdoResult<Bound<'py, Self>> {
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            pyo3::exceptions::PyOSError::new_err(format!("cannot read {}: {e}", path.display()))
+        })?;
+        Self::from_urdf_string(cls, text, base, tip, armature, gravity)
+    }
+
+    /// SerialArm.from_urdf_string(text, base=None, tip=None, *, armature=None,
+    ///                            gravity=(0, 0, -9.81))
+    ///
+    /// As from_urdf, from the URDF document itself (for example a ROS
+    /// robot_description parameter).
+    #[classmethod]
+    #[pyo3(signature = (text, base=None, tip=None, *, armature=None, gravity=None))]
+    fn from_urdf_string<'py>(
+        cls: &Bound<'py, PyType>,
+        text: String,
+        base: Option<String>,
+        tip: Option<String>,
+        armature: Option<&Bound<'_, PyAny>>,
+        gravity: Option<&Bound<'_, PyAny>>,
+    ) -> NdoResult<Bound<'py, Self>> {
+        let source = UrdfSource::read(text, base, tip)?;
+        Ok(Bound::new(
+            cls.py(),
+            Self::from_source(source, armature, gravity)?,
+        )?)
+    }
+
+    /// The moving joints' names, base to tip (None unless read from URDF).
+    #[getter]
+    fn joint_names(&self) -> Option<Vec<String>> {
+        self.urdf.as_ref().map(|u| u.chain.joint_names())
+    }
+
+    /// The base and tip links of the chain (None unless read from URDF).
+    #[getter]
+    fn links(&self) -> Option<(String, String)> {
+        self.urdf
+            .as_ref()
+            .map(|u| (u.chain.base.clone(), u.chain.tip.clone()))
+    }
+
+    /// The links each body is made of, base to tip (None unless read from
+    /// URDF).
+    #[getter]
+    fn body_links(&self) -> Option<Vec<Vec<String>>> {
+        self.urdf.as_ref().map(|u| u.chain.body_links.clone())
+    }
+
+    /// Moving joints off the chain, held at q = 0 (empty unless read from
+    /// URDF).
+    #[getter]
+    fn locked_joints(&self) -> Vec<String> {
+        self.urdf
+            .as_ref()
+            .map_or_else(Vec::new, |u| u.chain.locked.clone())
+    }
+
+    /// URDF's `<dynamics damping>` per joint (viscous, N·m·s/rad or N·s/m;
+    /// zeros unless read from URDF), shape (n,).
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = match &self.urdf {
+            Some(u) => u.chain.joints.iter().map(|j| j.damping).collect(),
+            None => vec![0.0; self.spec.dof],
+        };
+        PyArray1::from_vec(py, v)
+    }
+
+    /// URDF's `<dynamics friction>` per joint (Coulomb, N·m or N; zeros
+    /// unless read from URDF), shape (n,).
+    #[getter]
+    fn friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = match &self.urdf {
+            Some(u) => u.chain.joints.iter().map(|j| j.friction).collect(),
+            None => vec![0.0; self.spec.dof],
+        };
+        PyArray1::from_vec(py, v)
+    }
+
     /// "revolute" or "prismatic" per joint.
     #[getter]
     fn joint_type(&self) -> Vec<&'static str> {
@@ -512,6 +689,20 @@ impl PySerialArm {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
         let s = &slf.get().spec;
+        let rebuild = py.import("ndo._ndo")?.getattr("_rebuild")?;
+        if let Some(u) = &slf.get().urdf {
+            let kwargs = PyDict::new(py);
+            kwargs.set_item("base", &u.base)?;
+            kwargs.set_item("tip", &u.tip)?;
+            kwargs.set_item("armature", PyArray1::from_slice(py, &s.armature))?;
+            kwargs.set_item("gravity", s.gravity.to_vec())?;
+            let ctor = slf.get_type().getattr("from_urdf_string")?;
+            let args = PyTuple::new(py, [&u.text])?;
+            return PyTuple::new(
+                py,
+                [rebuild, (ctor, args, kwargs).into_pyobject(py)?.into_any()],
+            );
+        }
         let n = s.dof;
         let rows3 = |v: &[f64]| -> PyResult<Bound<'py, PyAny>> {
             Ok(Array2::from_shape_vec((n, 3), v.to_vec())
@@ -561,8 +752,8 @@ impl PySerialArm {
                     PyTuple::new(py, [one(a), one(alpha), one(d), one(theta)])?,
                 )
             }
+            Frames::File => return Err(unreachable_arm::<()>().unwrap_err()),
         };
-        let rebuild = py.import("ndo._ndo")?.getattr("_rebuild")?;
         PyTuple::new(
             py,
             [rebuild, (ctor, args, kwargs).into_pyobject(py)?.into_any()],
