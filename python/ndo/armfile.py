@@ -70,7 +70,7 @@ except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib  # type: ignore[no-redef,import-not-found]
 
 import ndo
-from ndo.errors import FileError, not_utf8
+from ndo.errors import FileError, OptionError, not_utf8
 from ndo.joints import joint_count, joints_text
 
 ARM_KEYS = {"j1": True, "j2": True, "j3": True, "x": True, "g1": False, "g2": False}
@@ -609,3 +609,29 @@ def load(path: str) -> ArmFile:
         observer[key] = KeyValue(parsed, line, col)
     arm_at = loc.table(given[0])
     return ArmFile(path=path, arm=arm, observer=observer, arm_at=arm_at)
+
+
+def from_urdf(
+    path: str, base: str | None, tip: str | None, armature: tuple[float, ...] | None
+) -> ArmFile:
+    """The chain of a URDF file as an ArmFile without [observer] settings.
+
+    One armature value is used for every joint; otherwise there must be one per joint."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as err:
+        raise FileError(path, None, None, f"cannot read: {err.strerror}") from err
+    except UnicodeDecodeError as err:
+        raise FileError(path, None, None, f"not UTF-8 text: {err.reason}") from err
+    try:
+        arm = ndo.SerialArm.from_urdf_string(text, base, tip)
+        if armature is not None:
+            values = armature * arm.dof if len(armature) == 1 else armature
+            arm = ndo.SerialArm.from_urdf_string(text, base, tip, armature=values)
+    except ndo.NdoError as err:
+        if err.argument == "armature":
+            raise OptionError(f"--armature: {err}") from None
+        line = re.search(r"\(line (\d+)\)", str(err))
+        raise FileError(path, int(line.group(1)) if line else None, None, str(err)) from None
+    return ArmFile(path=path, arm=arm)

@@ -14,7 +14,7 @@ import sys
 import tempfile
 from contextlib import ExitStack
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +24,9 @@ from ndo.human import number
 from ndo.joints import joint_count, joints_text, numbered, parse_numbers, per_joint
 from ndo.output import STDOUT, OutputTarget
 from ndo.signals import EXIT_SIGINT, EXIT_SIGPIPE, EXIT_SIGTERM, Terminated, terminate_as_exception
+
+if TYPE_CHECKING:
+    from ndo.armfile import ArmFile
 
 EXAMPLES = {
     "paper": "example:\n  ndo paper --out ndo-paper",
@@ -208,17 +211,47 @@ def _make_directory(path: str) -> None:
         raise OutputError(path, f"cannot write {path}: {err.strerror}") from err
 
 
-def _estimate(args: argparse.Namespace) -> int:
+def _arm_options(p: argparse.ArgumentParser, *, required: bool, arm_help: str) -> None:
+    """--arm ARM.toml or --urdf ROBOT.urdf (with --base, --tip and --armature)."""
+    g = p.add_mutually_exclusive_group(required=required)
+    g.add_argument("--arm", metavar="ARM.toml", help=arm_help)
+    g.add_argument(
+        "--urdf",
+        metavar="ROBOT.urdf",
+        help="a serial chain of a URDF file, fixed links merged (docs/urdf.md)",
+    )
+    p.add_argument("--base", metavar="LINK", help="with --urdf: the chain's base link")
+    p.add_argument("--tip", metavar="LINK", help="with --urdf: the chain's tip link")
+    p.add_argument(
+        "--armature",
+        type=_numbers,
+        metavar="A[,A2,...]",
+        help="with --urdf: reflected rotor inertia, one for every joint or one per joint",
+    )
+
+
+def _load_arm(args: argparse.Namespace) -> tuple[ArmFile, str]:
+    """The arm of --arm or --urdf, and the file it came from."""
     from ndo import armfile
+
+    if args.urdf is None:
+        for flag in ("base", "tip", "armature"):
+            if getattr(args, flag) is not None:
+                raise OptionError(f"--{flag} needs --urdf")
+        return armfile.load(args.arm), args.arm
+    return armfile.from_urdf(args.urdf, args.base, args.tip, args.armature), args.urdf
+
+
+def _estimate(args: argparse.Namespace) -> int:
     from ndo.estimate import estimate
     from ndo.progress import Reporter
     from ndo.settings import ObserverSettings
 
-    arm_file = armfile.load(args.arm)
+    arm_file, arm_path = _load_arm(args)
     settings = ObserverSettings.resolve(args, arm_file)
     settings.check(arm_file.arm)
     report = Reporter("estimate", quiet=args.quiet)
-    inputs = [("input log", args.log), ("arm file", args.arm)]
+    inputs = [("input log", args.log), ("arm file", arm_path)]
     with OutputTarget(args.output or STDOUT, inputs=inputs) as output:
         result = estimate(
             args.log,
@@ -238,14 +271,13 @@ def _estimate(args: argparse.Namespace) -> int:
 
 
 def _certify(args: argparse.Namespace) -> int:
-    from ndo import armfile
     from ndo.settings import ObserverSettings
 
-    spec = armfile.load(args.arm)
+    spec, arm_path = _load_arm(args)
     arm = spec.arm
     _two_link_only(
         arm,
-        args.arm,
+        arm_path,
         spec.arm_at,
         "the certificate (eqs. 17, 23-29) is the paper's bound for two-link arms only",
     )
@@ -359,13 +391,12 @@ def _simulate(args: argparse.Namespace) -> int:
     inputs = []
     c, method = args.c, args.method
     settings = None
-    if args.arm:
-        from ndo import armfile
+    if any(getattr(args, flag) is not None for flag in ("arm", "urdf", "base", "tip", "armature")):
         from ndo.settings import ObserverSettings
 
-        spec = armfile.load(args.arm)
+        spec, arm_path = _load_arm(args)
         arm = spec.arm
-        inputs.append(("arm file", args.arm))
+        inputs.append(("arm file", arm_path))
         # The flags override the file's [observer] c and method, as for ndo
         # estimate (its guard keys are for logs; a simulation has no faults).
         settings = ObserverSettings.resolve(args, spec)
@@ -531,12 +562,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=fmt,
     )
     p.add_argument("log", metavar="LOG.csv", help="the log; - reads stdin")
-    p.add_argument(
-        "--arm",
-        required=True,
-        metavar="ARM.toml",
-        help="the arm model ([arm], [links] or [serial])",
-    )
+    _arm_options(p, required=True, arm_help="the arm model ([arm], [links] or [serial])")
     p.add_argument("--c", type=_positive, help="observer gain (overrides [observer] c)")
     p.add_argument("--method", choices=ndo.METHODS, help="discretization")
     p.add_argument(
@@ -597,7 +623,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EXAMPLES["certify"],
         formatter_class=fmt,
     )
-    p.add_argument("--arm", required=True, metavar="ARM.toml")
+    _arm_options(p, required=True, arm_help="the arm model")
     p.add_argument(
         "--dtheta2-max",
         required=True,
@@ -620,10 +646,11 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=fmt,
     )
     p.add_argument("-o", "--output", metavar="OUT.csv", help="output file (default or -: stdout)")
-    p.add_argument(
-        "--arm",
-        metavar="ARM.toml",
-        help="plant and model arm, any of [arm], [links] or [serial] (default: the default arm)",
+    _arm_options(
+        p,
+        required=False,
+        arm_help="plant and model arm, any of [arm], [links] or [serial] (default: the default "
+        "arm)",
     )
     p.add_argument("--duration", type=_positive, default=8.0, help="s (default 8)")
     p.add_argument(
