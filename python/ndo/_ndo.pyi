@@ -61,6 +61,7 @@ __all__ = [
     "UrdfError",
     "VelocityFilter",
     "__version__",
+    "_expm",
     "_heap_allocations",
     "_rebuild",
     "certificate",
@@ -552,6 +553,9 @@ class Health:
     def last_fault(self) -> str | None: ...
 
 def _rebuild(cls: object, args: tuple[object, ...], kwargs: dict[str, object]) -> object: ...
+def _expm(a: npt.NDArray[np.float64]) -> _Matrix:
+    """exp(a) of a square float64 array, 1×1 to 7×7 (the core's, for tests)."""
+
 def _heap_allocations() -> int:
     """Rust heap allocations the extension has made so far (a diagnostic:
     a step makes none; Python objects are not counted)."""

@@ -66,6 +66,7 @@ pub use model::{
     Arm, Body, DhConvention, DhRow, InertiaBounds, Joint, JointKind, JointLimits, SerialArm,
     Transform,
 };
+pub use numerics::expm;
 pub use observer::{
     BasicObserver, Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, Design,
     DesignState, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, LogRow, Method, Observer,

@@ -9,6 +9,7 @@ mod certificate;
 mod convert;
 mod dispatch;
 mod errors;
+mod expm;
 mod filter;
 mod friction;
 mod health;
@@ -33,6 +34,8 @@ mod ndo_module {
         ConcurrentUseError, InputError, NdoError, ParameterError, SimulationError,
         UnstableMethodError, UrdfError,
     };
+    #[pymodule_export]
+    use super::expm::_expm;
     #[pymodule_export]
     use super::filter::PyVelocityFilter;
     #[pymodule_export]

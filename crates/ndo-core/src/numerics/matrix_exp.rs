@@ -3,6 +3,7 @@
 use nalgebra::{Complex, Matrix2, SMatrix, SVector};
 
 use crate::Scalar;
+use crate::numerics::pade::{expm_minus_identity_pade, expm_pade};
 
 /// s = tr(A)/2 and δ² = s² − det A of a 2×2 matrix, whose eigenvalues are
 /// s ± δ: the two numbers every 2×2 closed form here starts from. δ² is
@@ -132,113 +133,49 @@ pub(crate) fn exp2_increment_coefficients<T: Scalar>(a: &Matrix2<T>) -> (T, T) {
 
 /// (exp(A) − I) v, without forming exp(A) and subtracting I: through
 /// [`exp2_increment_coefficients`] for N = 2, otherwise through
-/// [`expm_minus_identity`].
+/// [`expm_minus_identity`] with at least `min_squarings` squarings.
 #[inline]
 pub(crate) fn expm_increment_times<T: Scalar, const N: usize>(
     a: &SMatrix<T, N, N>,
     v: &SVector<T, N>,
+    min_squarings: u32,
 ) -> SVector<T, N> {
     if N == 2 {
         let (p1, q) = exp2_increment_coefficients(&a.fixed_view::<2, 2>(0, 0).into_owned());
         v * p1 + (a * v) * q
     } else {
-        expm_minus_identity(a) * v
+        expm_minus_identity(a, min_squarings) * v
     }
 }
 
 /// exp(A) for an N×N matrix: the closed form for N = 2, otherwise scaling
-/// and squaring around a [6/6] Padé approximant (relative error below 1e-15
-/// once ‖A‖ is scaled under 1/2). Only matrix products and one inverse of a
-/// well-conditioned matrix, so no allocation.
+/// and squaring around the [13/13] Padé approximant (N. J. Higham, SIAM J.
+/// Matrix Anal. Appl. 26(4), 2005). Only matrix products and one inverse, so
+/// no allocation. NaN entries if A is not finite.
+///
+/// ```
+/// use ndo_core::nalgebra::Matrix3;
+/// let e = ndo_core::expm(&Matrix3::from_diagonal_element(-1.0));
+/// assert!((e[(1, 1)] - (-1.0f64).exp()).abs() < 1e-15);
+/// ```
 #[inline]
-pub(crate) fn expm<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
+pub fn expm<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
     if N == 2 {
         let e = exp2(&a.fixed_view::<2, 2>(0, 0).into_owned());
         let mut out = SMatrix::<T, N, N>::zeros();
         out.fixed_view_mut::<2, 2>(0, 0).copy_from(&e);
         out
     } else {
-        expm_pade(a)
+        expm_pade(a, 0)
     }
-}
-
-/// The scaled [6/6] Padé approximant of exp(A), in parts shared by
-/// [`expm_pade`] and [`expm_minus_identity`].
-///
-/// A is scaled to X = A / 2^m with ‖X‖ ≤ 1/2 (m ≤ 1100), where the [6/6]
-/// approximant exp(X) ≈ D⁻¹ N is accurate to the rounding, with
-///
-/// ```text
-/// N = I + Σ_j c_j X^j,   D = I + Σ_j (−1)^j c_j X^j,   j = 1…6,
-/// c_j = c_{j−1} (p − j + 1) / (j (2p − j + 1)),  p = 6, c_0 = 1.
-/// ```
-///
-/// Returns the terms c_j X^j (index j − 1), the denominator D summed in
-/// the order of j, and m; `None` if A is not finite. The callers sum their
-/// own numerators from the terms, each in the order of j, so that each
-/// result is rounded exactly as when it was computed on its own.
-#[inline]
-fn pade_parts<T: Scalar, const N: usize>(
-    a: &SMatrix<T, N, N>,
-) -> Option<([SMatrix<T, N, N>; 6], SMatrix<T, N, N>, u32)> {
-    let norm = a.norm();
-    if !norm.is_finite() {
-        return None;
-    }
-    let mut squarings = 0u32;
-    let mut scale = T::one();
-    while norm * scale > T::of(0.5) && squarings < 1100 {
-        scale *= T::of(0.5);
-        squarings += 1;
-    }
-    let x = a * scale;
-    let mut terms = [SMatrix::<T, N, N>::zeros(); 6];
-    let mut denominator = SMatrix::<T, N, N>::identity();
-    let mut power = SMatrix::<T, N, N>::identity();
-    let mut c = T::one();
-    for (term, j) in terms.iter_mut().zip(1..=6u32) {
-        c = c * T::of(f64::from(7 - j)) / T::of(f64::from(j * (13 - j)));
-        power *= x;
-        *term = power * c;
-        if j % 2 == 0 {
-            denominator += *term;
-        } else {
-            denominator -= *term;
-        }
-    }
-    Some((terms, denominator, squarings))
-}
-
-/// Scaling-and-squaring exponential, for the sizes without a closed form:
-/// exp(A) = (D⁻¹ N)^(2^m) with the parts of [`pade_parts`].
-fn expm_pade<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N> {
-    let nan = SMatrix::repeat(T::of(f64::NAN));
-    let Some((terms, denominator, squarings)) = pade_parts(a) else {
-        return nan;
-    };
-    let mut numerator = SMatrix::<T, N, N>::identity();
-    for term in &terms {
-        numerator += *term;
-    }
-    let Some(inv) = denominator.try_inverse() else {
-        return nan;
-    };
-    let mut e = inv * numerator;
-    for _ in 0..squarings {
-        e = e * e;
-    }
-    e
 }
 
 /// exp(A) − I for an N×N matrix, accurate to its own relative precision
-/// when A is small.
-///
-/// Scaling and squaring around the [6/6] Padé approximant D⁻¹ N of exp(X),
-/// X = A / 2^m, carried as E = exp(X) − I throughout: E = D⁻¹ (N − D), where
-/// N − D = 2 Σ_{j odd} c_j X^j needs no subtraction, and each squaring is
-/// exp(2X) − I = E (E + 2I).
+/// when A is small: the closed form for N = 2, otherwise the [13/13] Padé
+/// form of `pade.rs` with at least `min_squarings` squarings.
 pub(crate) fn expm_minus_identity<T: Scalar, const N: usize>(
     a: &SMatrix<T, N, N>,
+    min_squarings: u32,
 ) -> SMatrix<T, N, N> {
     if N == 2 {
         let (p1, q) = exp2_increment_coefficients(&a.fixed_view::<2, 2>(0, 0).into_owned());
@@ -248,24 +185,7 @@ pub(crate) fn expm_minus_identity<T: Scalar, const N: usize>(
         }
         return out;
     }
-    let nan = SMatrix::repeat(T::of(f64::NAN));
-    let Some((terms, denominator, squarings)) = pade_parts(a) else {
-        return nan;
-    };
-    // The odd terms c_1 X + c_3 X³ + c_5 X⁵: N − D is twice their sum.
-    let mut odd = SMatrix::<T, N, N>::zeros();
-    for term in terms.iter().step_by(2) {
-        odd += *term;
-    }
-    let Some(inv) = denominator.try_inverse() else {
-        return nan;
-    };
-    let two = T::of(2.0);
-    let mut e = inv * (odd * two);
-    for _ in 0..squarings {
-        e = e * e + e * two;
-    }
-    e
+    expm_minus_identity_pade(a, min_squarings)
 }
 
 /// |z| for a complex number.

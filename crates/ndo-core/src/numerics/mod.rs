@@ -6,4 +6,7 @@ pub(crate) mod bisect;
 pub(crate) mod cholesky;
 pub(crate) mod halton;
 pub(crate) mod matrix_exp;
+
+pub use matrix_exp::expm;
+pub(crate) mod pade;
 pub(crate) mod symmetric_eigen;

@@ -5,6 +5,7 @@ use nalgebra::{SMatrix, SVector};
 use crate::Scalar;
 use crate::error::{Error, check_ceiling, check_input, check_sample_time};
 use crate::model::Arm;
+use crate::numerics::pade::{norm1, squarings_for};
 use crate::observer::{
     Design, DesignState, Gain, Method, Observer, ObserverState, Sample, Update, stability_limit,
 };
@@ -94,9 +95,22 @@ pub struct Chen<T: Scalar, A: Arm<T, N>, const N: usize> {
     h_max: Option<T>,
     /// Largest |λ(L(θ))| over the arm's configurations, 1/s.
     lambda_max: T,
-    /// 1/h and −h Y for the nominal h, so a step divides by nothing but det J.
+    /// What the step needs of the nominal h, computed once.
+    nominal: Period<T, N>,
+    /// A bound on ‖L(q)‖₁ = ‖Y M(q)⁻¹‖₁ over the configurations, 1/s: the
+    /// exponential's scaling for any h follows from it.
+    l_norm_bound: T,
+}
+
+/// What a step needs that depends only on its period h: 1/h and −h Y (so a
+/// step divides by nothing but det J), and the squarings of the N×N
+/// exponential (N ≠ 2), fixed from the bound on ‖L‖₁ so that every step of
+/// that h costs the same.
+#[derive(Debug, Clone, Copy)]
+struct Period<T: Scalar, const N: usize> {
     inv_h: T,
     neg_h_y: SMatrix<T, N, N>,
+    squarings: u32,
 }
 
 impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
@@ -130,6 +144,9 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
                 lambda_h: (limit.max_eigenvalue * h).to_f64(),
             });
         }
+        // ‖Y M⁻¹‖₁ ≤ ‖Y‖₁ ‖M⁻¹‖₁ ≤ ‖Y‖₁ √N / λmin(M).
+        let l_norm_bound =
+            norm1(gain.matrix()) * T::of(N as f64).sqrt() / arm.inertia_bounds().lower;
         let design = Self {
             arm,
             gain,
@@ -137,8 +154,12 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
             h,
             h_max: limit.max_sample_time,
             lambda_max: limit.max_eigenvalue,
-            inv_h: T::one() / h,
-            neg_h_y,
+            nominal: Period {
+                inv_h: T::one() / h,
+                neg_h_y,
+                squarings: squarings_at::<T, N>(l_norm_bound, h),
+            },
+            l_norm_bound,
         };
         design.probe()?;
         Ok(design)
@@ -205,9 +226,9 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
         last: &ChenSample<T, N>,
         now: &ChenSample<T, N>,
         u: &SVector<T, N>,
-        inv_h: T,
-        neg_h_y: &SMatrix<T, N, N>,
+        period: &Period<T, N>,
     ) -> Result<(SVector<T, N>, T), Error> {
+        let (inv_h, neg_h_y, squarings) = (period.inv_h, &period.neg_h_y, period.squarings);
         let y = self.gain.matrix();
         let held = last.bias - u; // w0 + p0 = G_{k−1} − T
         let jump = now.dtheta - last.dtheta;
@@ -218,7 +239,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
                 .inertia_and_inverse(&last.theta)
                 .ok_or(Error::SingularInertia)?;
             let m = neg_h_y * j_inv; // −L h
-            let d = held + y * jump + b + self.method.increment(&m, &b);
+            let d = held + y * jump + b + self.method.increment(&m, &b, squarings);
             return Ok((d, self.spectral_radius_of(&m, inv_h)));
         }
         let mid = (last.theta + now.theta) * T::of(0.5);
@@ -229,7 +250,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
         // a = L⁻¹σ, with L⁻¹ = J Y⁻¹ and σ = (w1 − w0)/h.
         let a = j * ((self.gain.inverse() * (now.bias - last.bias) - jump) * inv_h);
         let m = neg_h_y * j_inv; // −L h
-        let d = (now.bias - u) + b + self.method.increment(&m, &(b + a));
+        let d = (now.bias - u) + b + self.method.increment(&m, &(b + a), squarings);
         Ok((d, self.spectral_radius_of(&m, inv_h)))
     }
 
@@ -305,12 +326,16 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Chen<T, A, N> {
         let (estimate, lambda_h) = match state.last {
             None => (state.estimate, T::zero()),
             Some(last) => {
-                let (inv_h, neg_h_y) = if h == self.h {
-                    (self.inv_h, self.neg_h_y)
+                let period = if h == self.h {
+                    self.nominal
                 } else {
-                    (T::one() / h, self.gain.matrix() * -h)
+                    Period {
+                        inv_h: T::one() / h,
+                        neg_h_y: self.gain.matrix() * -h,
+                        squarings: squarings_at::<T, N>(self.l_norm_bound, h),
+                    }
                 };
-                self.integrate(&state.estimate, &last, &now, &sample.u, inv_h, &neg_h_y)?
+                self.integrate(&state.estimate, &last, &now, &sample.u, &period)?
             }
         };
         Ok(Update {
@@ -325,6 +350,16 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Chen<T, A, N> {
     fn max_error_eigenvalue(&self) -> T {
         self.lambda_max
     }
+}
+
+/// The squarings the N×N exponential of −L h needs for ‖L‖₁ ≤ `l_norm`
+/// (none for the 2×2 closed form, or for a bound that is not finite: the
+/// exponential then scales by the matrix's own norm).
+fn squarings_at<T: Scalar, const N: usize>(l_norm: T, h: T) -> u32 {
+    if N == 2 {
+        return 0;
+    }
+    squarings_for(l_norm * h).unwrap_or(0)
 }
 
 /// The gain the paper simulates with, c = 50 (Section IV-B): the default of
