@@ -232,15 +232,15 @@ def test_the_simulation_columns_of_three_joints():
 
 
 def test_certify_refuses_three_joints_clearly(monkeypatch, capsys):
-    # ndo simulate takes any arm now (tests/test_cli_serial.py); the certificate stays the
-    # paper's two-link bound.
+    # A user's own arm class is neither the paper's two-link arm nor a SerialArm, whose
+    # geometry the region certificate's bounds come from.
     monkeypatch.setattr(armfile, "load", lambda path: ArmFile(path, ThreeJoints()))
     assert main_certify("three.toml") == 2
     captured = capsys.readouterr()
     assert captured.out == ""
     assert captured.err == (
-        "ndo certify: error: three.toml: the certificate (eqs. 17, 23-29) is the paper's bound "
-        "for two-link arms only; this arm has 3 joints\n"
+        "ndo certify: error: three.toml: the certificate is the paper's bound (eqs. 17, 23-29) "
+        "for a two-link arm or the region certificate of a SerialArm; this arm has 3 joints\n"
     )
 
 

@@ -241,15 +241,21 @@ def test_simulate_draws_a_figure_of_three_joints(tmp_path, capsys):
 # --- ndo certify ----------------------------------------------------------------------
 
 
-def test_certify_refuses_a_serial_arm(capsys):
-    assert main(["certify", "--arm", EXAMPLE, "--dtheta2-max", "3", "--c", "50"]) == 2
-    captured = capsys.readouterr()
-    assert captured.out == ""
-    # At the [serial] table, line 11 of the example.
-    assert captured.err == (
-        f"ndo certify: error: {EXAMPLE}:11:1: the certificate (eqs. 17, 23-29) is the paper's "
-        "bound for two-link arms only; this arm has 3 joints\n"
-    )
+def test_certify_prints_the_region_certificate_of_a_serial_arm(capsys, spec):
+    assert main(["certify", "--arm", EXAMPLE, "--c", "50"]) == 0
+    out = capsys.readouterr().out
+    cert = ndo.region_certificate(spec.arm, c=50.0)
+    assert "Y = c·I with c = 50" in out
+    assert "|dtheta_i| <= 4, 4, 5 rad/s" in out  # the file's velocity limits
+    assert f"{cert.rate_bound:.6g}" in out and f"{cert.rate_sampled:.6g}" in out
+    assert "the bound holds" in out
+    # A gain designed for a rate, over a box given on the command line.
+    assert main(["certify", "--arm", EXAMPLE, "--rate", "5", "--dtheta-max", "2"]) == 0
+    out = capsys.readouterr().out
+    c_bound, _ = ndo.gain_for_rate(spec.arm, 5.0, [2.0, 2.0, 2.0])
+    assert f"c = {c_bound:.6g} (rigorous)" in out
+    assert main(["certify", "--arm", EXAMPLE, "--c", "50", "--dtheta-max", "1,2"]) == 2
+    assert "--dtheta-max" in capsys.readouterr().err
 
 
 def test_the_example_serial_arm_is_within_its_own_limits_in_the_default_run(spec):

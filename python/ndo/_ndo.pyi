@@ -50,6 +50,7 @@ __all__ = [
     "NdoError",
     "Observer",
     "ParameterError",
+    "RegionCertificate",
     "RevisedFriction",
     "SerialArm",
     "SimResult",
@@ -67,8 +68,10 @@ __all__ = [
     "certificate",
     "design_gain",
     "estimate_error",
+    "gain_for_rate",
     "lyapunov",
     "lyapunov_rate",
+    "region_certificate",
     "simulate",
     "stability_limit",
     "steady_state_error",
@@ -133,6 +136,8 @@ class Arm:
         """M(q), shape (n, n)."""
     def gravity_torque(self, theta: _Joints) -> _Vector:
         """g(q), shape (n,)."""
+    def inertia_rate(self, theta: _Joints, dtheta: _Joints) -> _Matrix:
+        """Ṁ(q, q̇) = Σ ∂M/∂q_i q̇_i, (n, n)."""
     def coriolis_torque(self, theta: _Joints, dtheta: _Joints) -> _Vector:
         """C(q, q̇) q̇, shape (n,)."""
     def coriolis_transpose_torque(self, theta: _Joints, dtheta: _Joints) -> _Vector:
@@ -532,6 +537,49 @@ def estimate_error(
 def steady_state_error(theta_ref: npt.ArrayLike, theta: npt.ArrayLike) -> _Vector:
     """Per-joint RMS of theta_ref − theta over the final quarter of every
     finished interval in which the reference is constant (NaN if none)."""
+
+@final
+class RegionCertificate:
+    """Chen's observer on a SerialArm over its position limits × a velocity box:
+    V = eᵀ Wᵀ M W e, V̇ = −eᵀ (W + Wᵀ − Wᵀ Ṁ W) e. *_bound holds everywhere,
+    *_sampled is the worst the sample saw; the truth lies between."""
+
+    @property
+    def dtheta_max(self) -> list[float]: ...
+    @property
+    def inertia_max_bound(self) -> float: ...
+    @property
+    def inertia_max_sampled(self) -> float: ...
+    @property
+    def inertia_rate_max_bound(self) -> float: ...
+    @property
+    def inertia_rate_max_sampled(self) -> float: ...
+    @property
+    def margin_bound(self) -> float: ...
+    @property
+    def margin_sampled(self) -> float: ...
+    @property
+    def rate_bound(self) -> float: ...
+    @property
+    def rate_sampled(self) -> float: ...
+    @property
+    def holds(self) -> bool: ...
+    @property
+    def holds_sampled(self) -> bool: ...
+
+def region_certificate(
+    arm: SerialArm,
+    dtheta_max: _Array | None = None,
+    *,
+    c: float | None = None,
+    gain: _Array | None = None,
+) -> RegionCertificate:
+    """The n-joint certificate for Y = c·I or the matrix gain."""
+
+def gain_for_rate(
+    arm: SerialArm, rate: float, dtheta_max: _Array | None = None
+) -> tuple[float, float]:
+    """(c_bound, c_sampled) of Y = c·I for the decay rate of V, 1/s."""
 
 @final
 class Health:

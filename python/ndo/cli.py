@@ -275,13 +275,18 @@ def _certify(args: argparse.Namespace) -> int:
 
     spec, arm_path = _load_arm(args)
     arm = spec.arm
+    if isinstance(arm, ndo.SerialArm):
+        return _certify_region(args, spec, arm_path)
     _two_link_only(
         arm,
         arm_path,
         spec.arm_at,
-        "the certificate (eqs. 17, 23-29) is the paper's bound for two-link arms only",
+        "the certificate is the paper's bound (eqs. 17, 23-29) for a two-link arm or the "
+        "region certificate of a SerialArm",
     )
     w = args.dtheta2_max
+    if w is None:
+        raise OptionError("--dtheta2-max is required for a two-link arm (the bound on |dtheta2|)")
     if args.rate is not None:
         c = ndo.design_gain(arm, w, args.rate)
         print(f"designed gain for a V decay rate of {number(args.rate)} 1/s: c = {number(c, 6)}")
@@ -316,6 +321,68 @@ def _certify(args: argparse.Namespace) -> int:
             "  the bound does NOT hold: c <= |x| dtheta2_max, no guarantee "
             "(the observer may still work, only slower; the paper's arm used c = 1)"
         )
+    return 0
+
+
+def _certify_region(args: argparse.Namespace, spec: ArmFile, arm_path: str) -> int:
+    """ndo certify on a SerialArm: the region certificate of Y = c·I."""
+    from ndo.settings import ObserverSettings
+
+    arm = spec.arm
+    n = arm.dof
+    box = None
+    if args.dtheta_max is not None:
+        try:
+            box = per_joint(args.dtheta_max, n)
+        except ValueError as err:
+            raise OptionError(f"--dtheta-max: {err}") from None
+    try:
+        if args.rate is not None:
+            c_bound, c_sampled = ndo.gain_for_rate(arm, args.rate, box)
+            print(
+                f"designed gain for a V decay rate of {number(args.rate)} 1/s: "
+                f"c = {number(c_bound, 6)} (rigorous), {number(c_sampled, 6)} (sampled)"
+            )
+            c = c_bound
+        else:
+            setting = ObserverSettings.resolve(args, spec).c
+            if setting.path is None and setting.flag is None:
+                raise FileError(
+                    arm_path, None, None, "no gain: pass --c or --rate, or set [observer] c"
+                )
+            c = setting.value
+        cert = ndo.region_certificate(arm, box, c=c)
+    except ndo.NdoError as err:
+        if err.argument == "dtheta_max":
+            raise OptionError(f"--dtheta-max: {err}") from None
+        raise
+    g = lambda x: number(x, 6)  # noqa: E731
+    names = arm.joint_names or [f"joint {i + 1}" for i in range(n)]
+    print(f"arm: {n} joints ({', '.join(names)}), Y = c·I with c = {g(c)}")
+    print(f"|dtheta_i| <= {', '.join(number(v) for v in cert.dtheta_max)} rad/s, within the limits")
+    print(f"  {'':34} {'bound (every state)':>20} {'sampled (worst seen)':>21}")
+    rows = [
+        ("sup λmax(M)", cert.inertia_max_bound, cert.inertia_max_sampled),
+        ("sup |λ(Ṁ)|", cert.inertia_rate_max_bound, cert.inertia_rate_max_sampled),
+        (
+            "c_min = sup λmax(Ṁ) / 2",
+            cert.inertia_rate_max_bound / 2,
+            cert.inertia_rate_max_sampled / 2,
+        ),
+        ("inf λmin(W + Wᵀ − Wᵀ Ṁ W)", cert.margin_bound, cert.margin_sampled),
+        ("V decays at, 1/s", cert.rate_bound, cert.rate_sampled),
+    ]
+    for label, bound, sampled in rows:
+        print(f"  {label:34} {g(bound):>20} {g(sampled):>21}")
+    if cert.holds:
+        print("  the bound holds: V decays at every state of the region (docs/theory.md §10)")
+    elif cert.holds_sampled:
+        print(
+            "  the bound does NOT hold; V decays at every sampled state, which is evidence, "
+            "not a proof (the rigorous bound is loose: it assumes every link at its worst)"
+        )
+    else:
+        print("  V grows at some sampled state: raise c (try --rate 0 for the smallest c)")
     return 0
 
 
@@ -617,19 +684,27 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "certify",
         help="the stability certificate of a gain, or a gain for a rate",
-        description="Print c_min, q1, q2, q3 and the guaranteed rates (eqs. 17, "
-        "27-29), or design c for a wanted rate. The certificate is the paper's bound for "
-        "two-link arms ([arm] or [links]); a [serial] arm has none.",
+        description="Print the stability certificate of a gain, or design c for a wanted "
+        "rate. A two-link arm ([arm] or [links]) gets the paper's bound: c_min, q1, q2, q3 "
+        "and the rates (eqs. 17, 27-29). A serial arm ([serial] or --urdf) gets the region "
+        "certificate of Y = c·I over its limits and a velocity box, each figure as a rigorous "
+        "bound and as the worst sampled value.",
         epilog=EXAMPLES["certify"],
         formatter_class=fmt,
     )
     _arm_options(p, required=True, arm_help="the arm model")
     p.add_argument(
         "--dtheta2-max",
-        required=True,
         type=_non_negative,
         metavar="W",
-        help="bound on |dtheta2|, rad/s",
+        help="two-link arm: bound on |dtheta2|, rad/s (required)",
+    )
+    p.add_argument(
+        "--dtheta-max",
+        type=_numbers,
+        metavar="W[,W2,...]",
+        help="serial arm: the velocity box, rad/s, one for every joint or one per joint "
+        "(default: the arm's velocity limits)",
     )
     g = p.add_mutually_exclusive_group()
     g.add_argument("--c", type=_positive, help="the gain to certify")

@@ -63,8 +63,8 @@ pub use filter::{
     Butterworth2, Filter, FilteredDifference, Identity, LowPass, LowPass1, LowPassSpec,
 };
 pub use model::{
-    Arm, Body, DhConvention, DhRow, InertiaBounds, Joint, JointKind, JointLimits, SerialArm,
-    Transform,
+    Arm, Body, Bounded, DhConvention, DhRow, InertiaBounds, Joint, JointKind, JointLimits,
+    RegionCertificate, SerialArm, Transform,
 };
 pub use numerics::expm;
 pub use observer::{

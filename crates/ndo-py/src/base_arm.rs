@@ -57,6 +57,21 @@ impl PyArm {
         })
     }
 
+    /// Ṁ(q, q̇) = Σᵢ ∂M/∂qᵢ q̇ᵢ, the rate of the inertia along the motion,
+    /// shape (n, n) (= C + Cᵀ for the Christoffel C).
+    fn inertia_rate<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        with_arm!(&self.arm, a, N => {
+            let q = finite_vector::<N>(theta, "theta")?;
+            let w = finite_vector::<N>(dtheta, "dtheta")?;
+            Ok(matrix(py, &finite_result(a.inertia_rate(&q, &w), "Mdot(theta, dtheta)")?))
+        })
+    }
+
     /// g(q), the gravity torques, shape (n,).
     fn gravity_torque<'py>(
         &self,

@@ -17,6 +17,7 @@ mod heap;
 mod lyapunov;
 mod metrics;
 mod observer;
+mod region_certificate;
 mod serial_arm;
 mod sim;
 mod urdf_source;
@@ -50,6 +51,8 @@ mod ndo_module {
     use super::metrics::{estimate_error, steady_state_error};
     #[pymodule_export]
     use super::observer::{_rebuild, PyObserver};
+    #[pymodule_export]
+    use super::region_certificate::{PyRegionCertificate, gain_for_rate, region_certificate};
     #[pymodule_export]
     use super::serial_arm::PySerialArm;
     #[pymodule_export]

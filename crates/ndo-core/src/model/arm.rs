@@ -75,6 +75,32 @@ pub trait Arm<T: Scalar, const N: usize> {
         Some(inv * (torque + disturbance - self.bias(q, dq)))
     }
 
+    /// Ṁ(q, q̇) = Σᵢ ∂M/∂qᵢ q̇ᵢ, the rate of the inertia along the motion, for
+    /// certificates (V̇ = −eᵀ (W + Wᵀ − Wᵀ Ṁ W) e, docs/theory.md §10).
+    ///
+    /// The default needs nothing but [`Arm::coriolis_torque`]: with C built
+    /// from the Christoffel symbols, C(q, v) x is a symmetric bilinear form
+    /// B(v, x) with B(v, v) = C(q, v) v, so by polarization
+    ///
+    /// ```text
+    /// C(q, v) x = (c(q, v + x) − c(q, v − x)) / 4,   c(q, v) = C(q, v) v
+    /// Ṁ = C + Cᵀ
+    /// ```
+    ///
+    /// exactly up to rounding, at 2N evaluations of C q̇.
+    fn inertia_rate(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> SMatrix<T, N, N> {
+        let quarter = T::of(0.25);
+        let mut c = SMatrix::<T, N, N>::zeros();
+        for k in 0..N {
+            let mut e = SVector::<T, N>::zeros();
+            e[k] = T::one();
+            let column =
+                (self.coriolis_torque(q, &(dq + e)) - self.coriolis_torque(q, &(dq - e))) * quarter;
+            c.set_column(k, &column);
+        }
+        c + c.transpose()
+    }
+
     /// Bounds on the eigenvalues of M(q) over the arm's configuration range.
     fn inertia_bounds(&self) -> InertiaBounds<T>;
 

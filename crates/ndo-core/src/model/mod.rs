@@ -5,4 +5,7 @@ mod arm;
 mod serial;
 
 pub use arm::{Arm, InertiaBounds};
-pub use serial::{Body, DhConvention, DhRow, Joint, JointKind, JointLimits, SerialArm, Transform};
+pub use serial::{
+    Body, Bounded, DhConvention, DhRow, Joint, JointKind, JointLimits, RegionCertificate,
+    SerialArm, Transform,
+};

@@ -46,8 +46,6 @@ const UPPER_FACTOR: f64 = 1.25;
 pub(super) fn sampled_inertia_bounds<T: Scalar, const N: usize>(
     arm: &SerialArm<T, N>,
 ) -> Result<InertiaBounds<T>, Error> {
-    let ranges: [(T, T); N] =
-        core::array::from_fn(|i| sample_range(arm.joints()[i].kind, &arm.limits()[i]));
     let tolerance = T::of(64.0 * N as f64) * T::default_epsilon();
     let mut lowest = T::one() / T::zero();
     let mut highest = T::zero();
@@ -77,27 +75,7 @@ pub(super) fn sampled_inertia_bounds<T: Scalar, const N: usize>(
         Ok(())
     };
     visit(&SVector::zeros(), false)?;
-    visit(
-        &SVector::from_fn(|i, _| clamp_zero(ranges[i].0, ranges[i].1)),
-        true,
-    )?;
-    if N <= CORNERS_UP_TO {
-        for mask in 0..(1usize << N) {
-            let q = SVector::from_fn(|i, _| {
-                let (start, end) = ranges[i];
-                if (mask >> i) & 1 == 1 { end } else { start }
-            });
-            visit(&q, true)?;
-        }
-    }
-    let bases: [u64; N] = core::array::from_fn(nth_prime);
-    for k in 1..=HALTON_POINTS {
-        let q = SVector::from_fn(|i, _| {
-            let (start, end) = ranges[i];
-            start + (end - start) * T::of(radical_inverse(k, bases[i]))
-        });
-        visit(&q, true)?;
-    }
+    for_each_sampled_configuration(arm, |q| visit(q, true))?;
     if !(lowest > T::zero() && highest.is_finite()) {
         // Cholesky passed, so only a matrix within rounding of singular
         // gets here.
@@ -110,6 +88,39 @@ pub(super) fn sampled_inertia_bounds<T: Scalar, const N: usize>(
         lower: lowest * T::of(LOWER_FACTOR),
         upper: highest * T::of(UPPER_FACTOR),
     })
+}
+
+/// Visits the sample of configurations described at
+/// [`sampled_inertia_bounds`]: the centre of the box (q clamped to 0), its
+/// 2ᴺ corners when N ≤ 8, and the first 512 Halton points over it. The
+/// region certificate samples the same configurations.
+pub(crate) fn for_each_sampled_configuration<T: Scalar, const N: usize>(
+    arm: &SerialArm<T, N>,
+    mut visit: impl FnMut(&SVector<T, N>) -> Result<(), Error>,
+) -> Result<(), Error> {
+    let ranges: [(T, T); N] =
+        core::array::from_fn(|i| sample_range(arm.joints()[i].kind, &arm.limits()[i]));
+    visit(&SVector::from_fn(|i, _| {
+        clamp_zero(ranges[i].0, ranges[i].1)
+    }))?;
+    if N <= CORNERS_UP_TO {
+        for mask in 0..(1usize << N) {
+            let q = SVector::from_fn(|i, _| {
+                let (start, end) = ranges[i];
+                if (mask >> i) & 1 == 1 { end } else { start }
+            });
+            visit(&q)?;
+        }
+    }
+    let bases: [u64; N] = core::array::from_fn(nth_prime);
+    for k in 1..=HALTON_POINTS {
+        let q = SVector::from_fn(|i, _| {
+            let (start, end) = ranges[i];
+            start + (end - start) * T::of(radical_inverse(k, bases[i]))
+        });
+        visit(&q)?;
+    }
+    Ok(())
 }
 
 /// The interval a joint is sampled over; see [`sampled_inertia_bounds`].
