@@ -179,3 +179,32 @@ def test_observer_on_a_urdf_arm_estimates_a_load(robot):
     # The observer sees the RK4 plant through its own exact-in-time model: the
     # residual is the plant's integration error, far below the load.
     assert max(errors) < 1e-3 * np.max(np.abs(load)), (name, max(errors))
+
+
+def test_the_step_contract_holds_on_a_urdf_arm(robot):
+    """run is the loop of steps bit for bit, a pickled observer continues bit for bit, and a
+    rejected sample leaves the observer exactly as it was."""
+    _, _, model, arm = robot
+    n = model.nv
+    rng = np.random.default_rng(5)
+    t = np.arange(400)[:, None] * 1e-3
+    theta = 0.3 * np.sin(t * np.linspace(1, 3, n)) + pin.neutral(model)
+    dtheta = 0.3 * np.linspace(1, 3, n) * np.cos(t * np.linspace(1, 3, n))
+    u = rng.normal(size=(400, n))
+    batch = ndo.Observer(arm, c=30.0, dt=1e-3).run(theta, dtheta, u)
+    obs = ndo.Observer(arm, c=30.0, dt=1e-3, dtheta_max=[5.0] * n)
+    u_prev = np.zeros(n)
+    for k in range(200):
+        assert obs.step(theta[k], dtheta[k], u_prev) == tuple(batch[k])
+        u_prev = u[k]
+    copy = pickle.loads(pickle.dumps(obs))
+    before = obs.estimate.copy()
+    with pytest.raises(ndo.InputError) as info:
+        obs.step(theta[200], np.full(n, 9.0), u_prev)
+    assert info.value.argument == "dtheta" and info.value.joint == 0
+    np.testing.assert_array_equal(obs.estimate, before)
+    assert obs.health.rejected == 1
+    for k in range(200, 400):
+        a, b = obs.step(theta[k], dtheta[k], u_prev), copy.step(theta[k], dtheta[k], u_prev)
+        assert a == b == tuple(batch[k])
+        u_prev = u[k]
