@@ -80,6 +80,14 @@ def test_a_log_with_the_wrong_joint_count_is_an_error(tmp_path, capsys):
     assert code != 0
     err = capsys.readouterr().err
     assert "theta7" in err
+    # And the other way round: a 7-joint log is not silently read as a 6-joint one.
+    panda_log = tmp_path / "panda.csv"
+    args = ["simulate", "--urdf", PANDA, "--tip", "panda_hand", "--duration", "0.1"]
+    assert main([*args, "-o", str(panda_log)]) == 0
+    capsys.readouterr()
+    assert main(["estimate", str(panda_log), "--urdf", UR5]) != 0
+    err = capsys.readouterr().err
+    assert "'theta7' is beyond the arm's 6 joints" in err
 
 
 def test_urdf_errors_name_the_file_and_element(tmp_path, capsys):

@@ -15,6 +15,7 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import re
 import stat
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -25,6 +26,9 @@ import numpy as np
 from ndo.errors import FileError, not_utf8
 from ndo.interruptible import open_stdin
 from ndo.joints import joints_text, numbered
+
+#: theta<k>, dtheta<k> and u<k>: the columns that belong to joint k.
+_JOINT_COLUMN = re.compile(r"(theta|dtheta|u)([1-9][0-9]*)")
 
 #: Rows parsed at a time.
 READ_ROWS = 65536
@@ -202,6 +206,21 @@ class LogReader:
                 None,
                 f"missing column(s) {', '.join(missing)}; for an arm of "
                 f"{joints_text(self.joints)} the header must name {', '.join(self.required)}",
+            )
+        # A joint column beyond the arm's joints means the log is of another arm.
+        extra = [
+            (i, name)
+            for i, name in enumerate(self.names)
+            if (m := _JOINT_COLUMN.fullmatch(name)) and int(m.group(2)) > self.joints
+        ]
+        if extra:
+            column, name = extra[0]
+            raise FileError(
+                self.name,
+                1,
+                column + 1,
+                f"column {name!r} is beyond the arm's {joints_text(self.joints)}: the log is of "
+                f"an arm with more joints (columns {', '.join(n for _, n in extra)})",
             )
         self.index = seen
         self._cols = [seen[n] for n in self.required]
