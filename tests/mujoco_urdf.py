@@ -79,7 +79,6 @@ whoever implements it; d̂ − d_ideal is what ndo's model and discretization ad
 
 from __future__ import annotations
 
-import importlib.metadata
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
@@ -89,14 +88,8 @@ import mujoco
 import numpy as np
 
 import ndo
-
-
-def robot_data_file(suffix: str) -> str:
-    """The path of a file of the example-robot-data package whose name ends with suffix."""
-    for f in importlib.metadata.files("example-robot-data") or []:
-        if str(f).endswith(suffix):
-            return str(f.locate())
-    raise FileNotFoundError(f"example-robot-data has no {suffix}")
+from mujoco_arm import bias, mass_matrix
+from robot_models import robot_data_file
 
 
 @dataclass(frozen=True)
@@ -240,26 +233,6 @@ def build(
     if model.nv != arm.dof or model.nu != arm.dof:
         raise AssertionError(f"MuJoCo has nv = {model.nv}, nu = {model.nu}; ndo {arm.dof} joints")
     return model, mujoco.MjData(model)
-
-
-def mass_matrix(model: mujoco.MjModel, data: mujoco.MjData, q: Sequence[float]) -> np.ndarray:
-    """MuJoCo's dense mass matrix (armature included) at q, via mj_fullM."""
-    data.qpos[:] = q
-    data.qvel[:] = 0.0
-    mujoco.mj_forward(model, data)
-    full = np.zeros((model.nv, model.nv))
-    mujoco.mj_fullM(model, data, full)
-    return full
-
-
-def bias(
-    model: mujoco.MjModel, data: mujoco.MjData, q: Sequence[float], v: Sequence[float]
-) -> np.ndarray:
-    """MuJoCo's qfrc_bias (Coriolis, centripetal and gravity) at q, v."""
-    data.qpos[:] = q
-    data.qvel[:] = v
-    mujoco.mj_forward(model, data)
-    return data.qfrc_bias.copy()
 
 
 def random_states(arm: ndo.SerialArm, count: int, seed: int, speed: float = 2.0) -> np.ndarray:

@@ -3,27 +3,20 @@ the Panda of example-robot-data, and the errors a user meets on the way."""
 
 from __future__ import annotations
 
-import importlib.metadata
-
 import numpy as np
 import pytest
 
 import ndo
+import robot_models
 from ndo.cli import main
 from ndo.joints import numbered
+from robot_models import robot_data_file
 
 LOAD = 0.8  # N·m on every joint from t = 1 s
 
 
-def _robot_file(suffix: str) -> str:
-    for f in importlib.metadata.files("example-robot-data") or []:
-        if str(f).endswith(suffix):
-            return str(f.locate())
-    raise FileNotFoundError(suffix)
-
-
-UR5 = _robot_file("ur_description/urdf/ur5_robot.urdf")
-PANDA = _robot_file("panda_description/urdf/panda.urdf")
+UR5 = robot_data_file(robot_models.UR5)
+PANDA = robot_data_file(robot_models.PANDA)
 
 
 def _read(path):

@@ -11,14 +11,13 @@ comparison would say nothing about either. The observer never exponentiates such
 
 from __future__ import annotations
 
-import importlib.metadata
-
 import numpy as np
 import pytest
 import scipy.linalg
 
 import ndo
 from ndo import _ndo
+from robot_models import PANDA, robot_data_file
 
 TOLERANCE = 1e-12
 
@@ -63,11 +62,7 @@ def test_stable_matrices_up_to_a_norm_of_1000(n):
 
 def test_the_observers_matrices_on_the_panda():
     """A = −h c M(q)⁻¹ at 1 kHz for c from 1 to 500 (λ(L)·h up to about 50)."""
-    path = next(
-        str(f.locate())
-        for f in importlib.metadata.files("example-robot-data") or []
-        if str(f).endswith("panda_description/urdf/panda.urdf")
-    )
+    path = robot_data_file(PANDA)
     arm = ndo.SerialArm.from_urdf(path, tip="panda_hand", armature=[0.1] * 7)
     rng = np.random.default_rng(3)
     lower, upper = arm.limits[:, 0], arm.limits[:, 1]

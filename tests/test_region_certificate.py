@@ -10,51 +10,19 @@ trajectory inside the region the error's V decays at least at the guaranteed rat
 
 from __future__ import annotations
 
-import importlib.metadata
-import pathlib
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import ndo
-
-ROOT = pathlib.Path(__file__).resolve().parent.parent
-
-
-def _robot_data_file(suffix: str) -> str:
-    for f in importlib.metadata.files("example-robot-data") or []:
-        if str(f).endswith(suffix):
-            return str(f.locate())
-    raise FileNotFoundError(suffix)
-
-
-def _iiwa() -> str:
-    path = ROOT / ".test-models" / "kuka_iiwa.urdf"
-    if not path.exists():
-        pytest.fail(f"{path} is missing: run python scripts/fetch_test_models.py")
-    return str(path)
-
-
-ROBOTS = {
-    "panda": (
-        lambda: _robot_data_file("panda_description/urdf/panda.urdf"),
-        "panda_hand",
-        ["panda_finger_joint1", "panda_finger_joint2"],
-    ),
-    "ur5": (lambda: _robot_data_file("ur_description/urdf/ur5_robot.urdf"), None, []),
-    "iiwa": (_iiwa, None, []),
-}
+from robot_models import ROBOTS, UR5, pinocchio_model, robot_data_file
 
 
 @pytest.fixture(scope="module", params=sorted(ROBOTS))
 def robot(request):
     path_of, tip, locked = ROBOTS[request.param]
     path = path_of()
-    model = pin.buildModelFromUrdf(path)
-    if locked:
-        ids = [model.getJointId(name) for name in locked]
-        model = pin.buildReducedModel(model, ids, pin.neutral(model))
+    model = pinocchio_model(path, locked)
     armature = np.full(model.nv, 0.05)
     model.armature = armature
     arm = ndo.SerialArm.from_urdf(path, tip=tip, armature=armature)
@@ -182,7 +150,7 @@ def test_bad_arguments_name_themselves():
     with pytest.raises(ndo.ParameterError, match="SerialArm") as info:
         ndo.region_certificate(ndo.TwoLinkArm.default(), [1.0, 1.0], c=50.0)
     assert info.value.argument == "arm"
-    path = _robot_data_file("ur_description/urdf/ur5_robot.urdf")
+    path = robot_data_file(UR5)
     arm = ndo.SerialArm.from_urdf(path)
     with pytest.raises(ndo.ParameterError) as info:
         ndo.region_certificate(arm, [-1.0] * 6, c=50.0)

@@ -11,8 +11,6 @@ to its own magnitude.
 
 from __future__ import annotations
 
-import importlib.metadata
-import pathlib
 import pickle
 
 import numpy as np
@@ -20,45 +18,10 @@ import pinocchio as pin
 import pytest
 
 import ndo
+from robot_models import ROBOTS, pinocchio_model
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
 STATES = 1000
 TOLERANCE = 1e-10
-
-
-def _robot_data_file(suffix: str) -> str:
-    files = importlib.metadata.files("example-robot-data") or []
-    for f in files:
-        if str(f).endswith(suffix):
-            return str(f.locate())
-    raise FileNotFoundError(f"example-robot-data has no {suffix}")
-
-
-def _iiwa_file() -> str:
-    path = ROOT / ".test-models" / "kuka_iiwa.urdf"
-    if not path.exists():
-        pytest.fail(f"{path} is missing: run python scripts/fetch_test_models.py")
-    return str(path)
-
-
-# name: (URDF file, tip for ndo, joints Pinocchio must lock to match)
-ROBOTS = {
-    "panda": (
-        lambda: _robot_data_file("panda_description/urdf/panda.urdf"),
-        "panda_hand",
-        ["panda_finger_joint1", "panda_finger_joint2"],
-    ),
-    "ur5": (lambda: _robot_data_file("ur_description/urdf/ur5_robot.urdf"), None, []),
-    "iiwa": (_iiwa_file, None, []),
-}
-
-
-def _pinocchio_model(path: str, locked: list[str]) -> pin.Model:
-    model = pin.buildModelFromUrdf(path)
-    if locked:
-        ids = [model.getJointId(name) for name in locked]
-        model = pin.buildReducedModel(model, ids, pin.neutral(model))
-    return model
 
 
 def _rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -69,7 +32,7 @@ def _rel(a: np.ndarray, b: np.ndarray) -> float:
 def robot(request):
     path_of, tip, locked = ROBOTS[request.param]
     path = path_of()
-    model = _pinocchio_model(path, locked)
+    model = pinocchio_model(path, locked)
     rng = np.random.default_rng(20261213)
     armature = rng.uniform(0.0, 0.2, model.nv)
     model.armature = armature

@@ -96,6 +96,19 @@ fn scaled<T: Scalar, const N: usize>(
     Some((x, s))
 }
 
+/// The scaled approximant's parts: (V − U)⁻¹, U, V and the squarings s;
+/// `None` if A is not finite or V − U is singular.
+#[allow(clippy::type_complexity)]
+fn approximant<T: Scalar, const N: usize>(
+    a: &SMatrix<T, N, N>,
+    min_squarings: u32,
+) -> Option<(SMatrix<T, N, N>, SMatrix<T, N, N>, SMatrix<T, N, N>, u32)> {
+    let (x, s) = scaled(a, min_squarings)?;
+    let (u, v) = odd_and_even(&x);
+    let inv = (v - u).try_inverse()?;
+    Some((inv, u, v, s))
+}
+
 /// exp(A): scaling and squaring around the [13/13] Padé approximant, with
 /// at least `min_squarings` squarings (a caller that knows a bound on ‖A‖
 /// fixes the cost with it). NaN if A is not finite or V − U is singular.
@@ -103,13 +116,8 @@ pub(crate) fn expm_pade<T: Scalar, const N: usize>(
     a: &SMatrix<T, N, N>,
     min_squarings: u32,
 ) -> SMatrix<T, N, N> {
-    let nan = SMatrix::repeat(T::of(f64::NAN));
-    let Some((x, s)) = scaled(a, min_squarings) else {
-        return nan;
-    };
-    let (u, v) = odd_and_even(&x);
-    let Some(inv) = (v - u).try_inverse() else {
-        return nan;
+    let Some((inv, u, v, s)) = approximant(a, min_squarings) else {
+        return SMatrix::repeat(T::of(f64::NAN));
     };
     let mut e = inv * (v + u);
     for _ in 0..s {
@@ -126,15 +134,10 @@ pub(crate) fn expm_minus_identity_pade<T: Scalar, const N: usize>(
     a: &SMatrix<T, N, N>,
     min_squarings: u32,
 ) -> SMatrix<T, N, N> {
-    let nan = SMatrix::repeat(T::of(f64::NAN));
-    let Some((x, s)) = scaled(a, min_squarings) else {
-        return nan;
+    let Some((inv, u, _, s)) = approximant(a, min_squarings) else {
+        return SMatrix::repeat(T::of(f64::NAN));
     };
-    let (u, v) = odd_and_even(&x);
     let two = T::of(2.0);
-    let Some(inv) = (v - u).try_inverse() else {
-        return nan;
-    };
     let mut e = inv * (u * two);
     for _ in 0..s {
         e = e * e + e * two;
