@@ -3,6 +3,11 @@ in one run on one machine; prints a JSON object (see benches/run).
 
 Every figure is the median of repeated measurements with its spread (the
 interquartile range); ratios compare figures from this same run.
+
+NumPy's and SciPy's BLAS runs on one thread (unless OPENBLAS_NUM_THREADS and
+friends are set already): a control loop would run it so, and on a small
+shared machine OpenBLAS's threads on 7×7 matrices only add waiting (SciPy's
+expm runs 3-5× slower, and far noisier, with them).
 """
 
 from __future__ import annotations
@@ -16,10 +21,13 @@ import sys
 import time
 import timeit
 
-import numpy as np
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-import ndo
-import ndo._ndo
+import numpy as np  # noqa: E402
+
+import ndo  # noqa: E402
+import ndo._ndo  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -39,6 +47,23 @@ def per_call(fn, calls: int, repeats: int) -> dict[str, float]:
     """Seconds per call of fn(), timed over `calls` calls, `repeats` times."""
     times = timeit.repeat(fn, number=calls, repeat=repeats)
     return summary([t / calls for t in times])
+
+
+def interleaved(fns: dict, repeats: int) -> dict[str, dict[str, float]]:
+    """Seconds per call of each fn in `fns` ({name: (fn, calls)}), the
+    functions taking turns within every repeat so that the machine's load
+    falls on all of them alike; per-repeat samples are kept (`samples`) for
+    same-repeat ratios."""
+    samples: dict[str, list[float]] = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, (fn, calls) in fns.items():
+            samples[name].append(timeit.timeit(fn, number=calls) / calls)
+    return {name: {**summary(x), "samples": x} for name, x in samples.items()}
+
+
+def ratio(num: dict, den: dict) -> dict[str, float]:
+    """num / den per repeat of an `interleaved` measurement: median and IQR."""
+    return summary([a / b for a, b in zip(num["samples"], den["samples"], strict=True)])
 
 
 def motion(n: int):
@@ -213,6 +238,270 @@ def bench_mujoco() -> dict:
     }
 
 
+# --- a real 7-joint arm: the Franka Panda against Pinocchio -----------------
+
+PANDA_C = 50.0  # Y = c·I, ndo's default for an arm other than the paper's
+PANDA_ARMATURE = 0.1
+PANDA_STATES = 1000  # one period of the motion, 1 s at 1 kHz
+PANDA_RUN_ROWS = 200_000
+
+
+def panda_urdf() -> str:
+    """example-robot-data's Panda, as the tests and the Rust benchmark read it."""
+    import importlib.metadata
+
+    files = importlib.metadata.files("example-robot-data") or []
+    for f in files:
+        if str(f).endswith("panda_description/urdf/panda.urdf"):
+            return str(f.locate())
+    raise FileNotFoundError("example-robot-data has no panda_description/urdf/panda.urdf")
+
+
+def panda_models(path: str):
+    """ndo's arm and Pinocchio's model of the same file: chain to panda_hand
+    (fingers locked), armature 0.1 on every joint."""
+    import pinocchio as pin
+
+    arm = ndo.SerialArm.from_urdf(path, tip="panda_hand", armature=[PANDA_ARMATURE] * 7)
+    full = pin.buildModelFromUrdf(path)
+    locked = [full.getJointId(n) for n in ("panda_finger_joint1", "panda_finger_joint2")]
+    model = pin.buildReducedModel(full, locked, pin.neutral(full))
+    model.armature = np.full(model.nv, PANDA_ARMATURE)
+    return arm, model
+
+
+def panda_motion(model, n: int):
+    """The Rust benchmark's motion (crates/ndo-urdf/benches/panda.rs): joint i
+    swings about the middle of its range by 30 % of the half-range at 1 or
+    2 Hz, with a smooth input of a few N·m; periodic over 1 s."""
+    t = np.arange(n)[:, None] * H
+    i = np.arange(model.nv)[None, :]
+    lo, hi = model.lowerPositionLimit[None, :], model.upperPositionLimit[None, :]
+    mid, amp = 0.5 * (lo + hi), 0.15 * (hi - lo)
+    w = 2 * np.pi * (1 + i % 2)
+    theta = mid + amp * np.sin(w * t + i)
+    dtheta = amp * w * np.cos(w * t + i)
+    u = 2.0 * np.sin(2 * np.pi * t + 0.5 * i)
+    return theta, dtheta, u
+
+
+def _full_crba(pin, model, data):
+    """crba(q) as a full symmetric matrix (Pinocchio fills only the upper
+    triangle in some versions)."""
+    q = pin.neutral(model) + 0.3
+    m = pin.crba(model, data, q)
+    if np.array_equal(m, m.T):
+        return lambda q: pin.crba(model, data, q).copy()
+    return lambda q: (lambda m: np.triu(m) + np.triu(m, 1).T)(pin.crba(model, data, q))
+
+
+class PinocchioChen:
+    """Chen's observer, the exact first-order-hold step, written with Pinocchio
+    and scipy.linalg.expm as ndo-core computes it (crates/ndo-core/src/observer/
+    chen.rs, in the d̂ form): with G = C q̇ + g, Y = c·I,
+
+        b = d̂_{k−1} − (G_{k−1} − u),  a = M_mid (Y⁻¹ ΔG − Δq̇) / h,
+        Φ = expm(−Y M_mid⁻¹ h),       M_mid = M((q_{k−1} + q_k)/2),
+        d̂_k = (G_k − u) + b + (Φ − I)(b + a).
+
+    The first step only records the sample and returns d̂_0 = 0, as ndo's."""
+
+    def __init__(self, model, c: float, h: float):
+        import pinocchio as pin
+        from scipy.linalg import expm
+
+        self.pin, self.expm = pin, expm
+        self.model, self.data = model, model.createData()
+        self.inertia = _full_crba(pin, model, self.data)
+        self.c, self.h = c, h
+        self.eye = np.eye(model.nv)
+        self.estimate = np.zeros(model.nv)
+        self.last = None
+
+    def step(self, q, dq, u):
+        pin = self.pin
+        q, dq, u = np.asarray(q, float), np.asarray(dq, float), np.asarray(u, float)
+        g1 = pin.nonLinearEffects(self.model, self.data, q, dq).copy()
+        if self.last is None:
+            self.last = (q, dq, g1)
+            return self.estimate.copy()
+        q0, dq0, g0 = self.last
+        m = self.inertia(0.5 * (q0 + q))
+        b = self.estimate - (g0 - u)
+        a = m @ ((g1 - g0) / self.c - (dq - dq0)) / self.h
+        phi = self.expm(np.linalg.inv(m) * (-self.c * self.h))
+        v = b + a
+        self.estimate = (g1 - u) + b + (phi @ v - v)
+        self.last = (q, dq, g1)
+        return self.estimate.copy()
+
+
+class PinocchioMomentum:
+    """The usual alternative on a real arm: the discrete generalized-momentum
+    observer (De Luca et al.), r_k = K (p_k − p_0 − h Σ_j (u_j + C_jᵀ q̇_j − g_j
+    + r_{j−1})), p = M q̇, in NumPy with Pinocchio's M, C and g. It estimates
+    the same d; a cost reference, not checked against ndo."""
+
+    def __init__(self, model, k: float, h: float):
+        import pinocchio as pin
+
+        self.pin = pin
+        self.model, self.data = model, model.createData()
+        self.inertia = _full_crba(pin, model, self.data)
+        self.k, self.h = k, h
+        self.r = np.zeros(model.nv)
+        self.p0 = None
+        self.integral = np.zeros(model.nv)
+
+    def step(self, q, dq, u):
+        pin, model, data = self.pin, self.model, self.data
+        q, dq, u = np.asarray(q, float), np.asarray(dq, float), np.asarray(u, float)
+        p = self.inertia(q) @ dq
+        if self.p0 is None:
+            self.p0 = p
+            return self.r.copy()
+        ct_dq = pin.computeCoriolisMatrix(model, data, q, dq).T @ dq
+        g = pin.computeGeneralizedGravity(model, data, q)
+        self.integral += self.h * (u + ct_dq - g + self.r)
+        self.r = self.k * (p - self.p0 - self.integral)
+        return self.r.copy()
+
+
+def check_panda_chen(arm, model, theta, dtheta, u, steps: int = 500) -> float:
+    """Runs ndo's Observer and PinocchioChen side by side over `steps` samples
+    and raises if they differ by more than 1e-9 of the estimate's size."""
+    obs = ndo.Observer(arm, c=PANDA_C, dt=H)
+    ref = PinocchioChen(model, PANDA_C, H)
+    worst, scale = 0.0, 1.0
+    for k in range(steps):
+        u_prev = u[k - 1] if k else np.zeros(model.nv)
+        d_ndo = np.asarray(obs.step(tuple(theta[k]), tuple(dtheta[k]), tuple(u_prev)))
+        d_ref = ref.step(theta[k], dtheta[k], u_prev)
+        worst = max(worst, float(np.max(np.abs(d_ndo - d_ref))))
+        scale = max(scale, float(np.max(np.abs(d_ref))))
+    gap = worst / scale
+    if not gap <= 1e-9:
+        raise SystemExit(
+            f"bench.py: the Pinocchio + SciPy Chen step differs from ndo's Observer.step by "
+            f"{gap:.2e} of the estimate (worst {worst:.3e} N·m over {steps} steps): the "
+            "two steps are not the same computation, so their timings cannot be compared"
+        )
+    return gap
+
+
+def bench_panda() -> dict:
+    import pinocchio as pin
+    import scipy.linalg
+
+    path = panda_urdf()
+    arm, model = panda_models(path)
+    data = model.createData()
+    theta, dtheta, u = panda_motion(model, PANDA_STATES)
+    out = {
+        "urdf": os.path.relpath(path, os.path.join(HERE, "..")),
+        "pinocchio": pin.__version__,
+        "c": PANDA_C,
+        "armature": PANDA_ARMATURE,
+        "chen_max_relative_gap": check_panda_chen(arm, model, theta, dtheta, u),
+    }
+    states = [(theta[k].copy(), dtheta[k].copy(), u[k].copy()) for k in range(PANDA_STATES)]
+    # Tuples of Python floats, as a control loop written in Python holds them.
+    tuples = [(tuple(a.tolist()), tuple(b.tolist()), tuple(c.tolist())) for a, b, c in states]
+    it = iter(range(10**12))
+
+    def loop_only():
+        return states[next(it) % PANDA_STATES]
+
+    # Dynamics alone, from Python: Pinocchio's and ndo's.
+    def pin_crba():
+        q, _, _ = states[next(it) % PANDA_STATES]
+        pin.crba(model, data, q)
+
+    def pin_nle():
+        q, dq, _ = states[next(it) % PANDA_STATES]
+        pin.nonLinearEffects(model, data, q, dq)
+
+    def ndo_inertia():
+        q, _, _ = states[next(it) % PANDA_STATES]
+        arm.inertia(q)
+
+    def ndo_bias():
+        q, dq, _ = states[next(it) % PANDA_STATES]
+        arm.bias(q, dq)
+
+    # The matrices the exact step exponentiates, −h c M(q)⁻¹.
+    full_inertia = _full_crba(pin, model, model.createData())
+    neg_lh = [np.linalg.inv(full_inertia(q)) * (-PANDA_C * H) for q, _, _ in states]
+
+    def scipy_expm():
+        scipy.linalg.expm(neg_lh[next(it) % PANDA_STATES])
+
+    # The whole observer step.
+    obs = ndo.Observer(arm, c=PANDA_C, dt=H)
+
+    def step_tuple():
+        a, b, c = tuples[next(it) % PANDA_STATES]
+        obs.step(a, b, c)
+
+    def step_array():
+        a, b, c = states[next(it) % PANDA_STATES]
+        obs.step(a, b, c)
+
+    chen = PinocchioChen(model, PANDA_C, H)
+
+    def step_pinocchio_scipy():
+        a, b, c = states[next(it) % PANDA_STATES]
+        chen.step(a, b, c)
+
+    momentum = PinocchioMomentum(model, PANDA_C, H)
+
+    def step_momentum():
+        a, b, c = states[next(it) % PANDA_STATES]
+        momentum.step(a, b, c)
+
+    # Each call sees a new state; the observers see consecutive ones (the
+    # motion is periodic, so wrapping around keeps it smooth).
+    out.update(
+        interleaved(
+            {
+                "loop_overhead": (loop_only, 20_000),
+                "pin_crba": (pin_crba, 10_000),
+                "pin_nonlinear_effects": (pin_nle, 10_000),
+                "ndo_inertia": (ndo_inertia, 10_000),
+                "ndo_bias": (ndo_bias, 10_000),
+                "scipy_expm": (scipy_expm, 500),
+                "ndo_tuple": (step_tuple, 4_000),
+                "ndo_numpy": (step_array, 4_000),
+                "pinocchio_scipy_chen": (step_pinocchio_scipy, 400),
+                "pinocchio_numpy_momentum": (step_momentum, 1_000),
+            },
+            repeats=21,
+        )
+    )
+    out["ratio_pinocchio_scipy_to_ndo_tuple"] = ratio(out["pinocchio_scipy_chen"], out["ndo_tuple"])
+    out["ratio_pinocchio_scipy_to_ndo_numpy"] = ratio(out["pinocchio_scipy_chen"], out["ndo_numpy"])
+    out["ratio_pin_crba_to_ndo_inertia"] = ratio(out["pin_crba"], out["ndo_inertia"])
+    out["ratio_pin_nle_to_ndo_bias"] = ratio(out["pin_nonlinear_effects"], out["ndo_bias"])
+
+    # Observer.run over a long log (the motion repeated).
+    reps = PANDA_RUN_ROWS // PANDA_STATES
+    th_log, w_log, u_log = (np.tile(x, (reps, 1)) for x in (theta, dtheta, u))
+    times = []
+    for _ in range(7):
+        run_obs = ndo.Observer(arm, c=PANDA_C, dt=H)
+        t0 = time.perf_counter()
+        run_obs.run(th_log, w_log, u_log)
+        times.append(time.perf_counter() - t0)
+    s = summary(times)
+    out["run"] = {
+        "rows": PANDA_RUN_ROWS,
+        "seconds": s,
+        "rows_per_second": PANDA_RUN_ROWS / s["median"],
+        "rows_per_second_q1_q3": [PANDA_RUN_ROWS / s["q3"], PANDA_RUN_ROWS / s["q1"]],
+    }
+    return out
+
+
 def main() -> None:
     import scipy
 
@@ -235,6 +524,12 @@ def main() -> None:
     }
     if mj_version:
         results["mujoco_bench"] = bench_mujoco()
+    try:
+        import pinocchio  # noqa: F401
+    except ImportError:
+        print("bench.py: pinocchio is not installed: no Panda figures", file=sys.stderr)
+    else:
+        results["panda"] = bench_panda()
     json.dump(results, sys.stdout, indent=2)
     sys.stdout.write("\n")
 

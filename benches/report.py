@@ -10,7 +10,24 @@ import sys
 from datetime import UTC, datetime
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
-CRITERION = os.path.join(ROOT, "target", "criterion")
+# Cargo's target directory, as benches/run built into it.
+CRITERION = os.path.join(
+    os.environ.get("CARGO_TARGET_DIR") or os.path.join(ROOT, "target"), "criterion"
+)
+
+# The issue's figures for the Panda, measured on another machine: a scale
+# to read this machine's numbers against, not a target.
+ISSUE = {
+    "pin_crba": 1.05e3,
+    "pin_nonlinear_effects": 1.5e3,
+    "pinocchio_scipy_chen": 49.6e3,
+    "pinocchio_numpy_momentum": 12.8e3,
+    "rust_inertia": 0.37e3,
+    "rust_bias": 0.34e3,
+    "rust_expm": 1.0e3,
+    "rust_step": 2.1e3,
+}
+PANDA_METHODS = ("foh", "zoh", "rk4", "euler")
 
 
 def criterion(path: str) -> dict[str, float]:
@@ -46,6 +63,35 @@ def machine() -> str:
     return f"{model}, {os.cpu_count()} cores{mem}, {platform.system()} {platform.release()}"
 
 
+def cpu_times() -> list[int] | None:
+    """The machine's cumulative CPU times (/proc/stat's first line), if any."""
+    try:
+        with open("/proc/stat") as f:
+            return [int(x) for x in f.readline().split()[1:9]]
+    except (OSError, ValueError):
+        return None
+
+
+def load_during(path: str | None) -> str:
+    """How busy the machine was from benches/run's start (its saved
+    /proc/stat line) until now: time the hypervisor stole, time not idle."""
+    if path is None or not os.path.exists(path):
+        return ""
+    with open(path) as f:
+        start = [int(x) for x in f.readline().split()[1:9]]
+    end = cpu_times()
+    if end is None:
+        return ""
+    d = [b - a for a, b in zip(start, end, strict=True)]
+    total = sum(d) or 1
+    busy = total - d[3] - d[4]
+    return (
+        f"\n- during the run the machine's CPUs were {busy / total:.0%} busy (one core of two "
+        f"is 50 %) and the hypervisor took {d[7] / total:.0%} of their time (/proc/stat): "
+        "whatever else ran slowed the absolute times"
+    )
+
+
 def ns(x: float) -> str:
     if x >= 1e6:
         return f"{x / 1e6:.2f} ms"
@@ -56,6 +102,238 @@ def ns(x: float) -> str:
 
 def status(ok: bool) -> str:
     return "met" if ok else "**missed**"
+
+
+def panda_criterion() -> dict[str, dict[str, float]] | None:
+    """The Panda's criterion figures (crates/ndo-urdf/benches/panda.rs), or
+    None if that benchmark did not run (no URDF)."""
+    names = ["inertia", "bias", "inertia_and_inverse", "expm"]
+    names += [f"observer_step/{m}" for m in PANDA_METHODS]
+    try:
+        return {n: criterion(f"panda_f64/{n}") for n in names}
+    except FileNotFoundError:
+        return None
+
+
+def ci(x: dict[str, float]) -> str:
+    """A criterion median with its 95 % interval."""
+    return f"{ns(x['median'])} [{ns(x['lo'])}, {ns(x['hi'])}]"
+
+
+def iqr(x: dict[str, float], scale: float = 1e9) -> str:
+    """A Python median (s) with its interquartile range, in ns units."""
+    return f"{ns(x['median'] * scale)} (IQR {ns(x['q1'] * scale)} – {ns(x['q3'] * scale)})"
+
+
+def panda_targets(w, pr, pp) -> None:
+    """The Targets rows of the issue's Panda speed targets."""
+    if pr is None:
+        w("| Panda: exact Chen step (foh) in Rust ≤ 2 µs | not measured (no Panda URDF) | |")
+    else:
+        step = pr["observer_step/foh"]
+        over = "" if step["median"] <= 2e3 else f", {step['median'] / 2e3:.1f}× the target"
+        w(
+            f"| Panda: exact Chen step (foh, f64, 7×7 exponential) in Rust ≤ 2 µs | "
+            f"{ci(step)}{over} | {status(step['median'] <= 2e3)} |"
+        )
+    if pp is None:
+        w("| Panda: `Observer.step` ≥ 20× faster than Pinocchio + SciPy | not measured | |")
+        w("| Panda: `Observer.run` ≥ 400 k rows/s | not measured | |")
+        return
+    rt, rn = pp["ratio_pinocchio_scipy_to_ndo_tuple"], pp["ratio_pinocchio_scipy_to_ndo_numpy"]
+    w(
+        f"| Panda: `Observer.step` from Python ≥ 20× faster than the same step with Pinocchio + "
+        f"`scipy.linalg.expm` | {rt['median']:.1f}× with tuples (IQR {rt['q1']:.1f} – "
+        f"{rt['q3']:.1f}), {rn['median']:.1f}× with numpy arrays | {status(rt['median'] >= 20)} |"
+    )
+    run = pp["run"]
+    w(
+        f"| Panda: `Observer.run` ≥ 400 k rows/s | {run['rows_per_second'] / 1e3:.0f} k rows/s "
+        f"(IQR {run['rows_per_second_q1_q3'][0] / 1e3:.0f} – "
+        f"{run['rows_per_second_q1_q3'][1] / 1e3:.0f} k) over {run['rows']:,} rows | "
+        f"{status(run['rows_per_second'] >= 400e3)} |"
+    )
+
+
+def panda_section(w, pr, pp) -> None:
+    """The Panda: ndo's pieces and step in Rust, and from Python beside Pinocchio."""
+    w("## A real arm: the Franka Panda (7 joints, f64)\n")
+    if pr is None and pp is None:
+        w("Not measured: no Panda URDF (example-robot-data) and no Pinocchio.\n")
+        return
+    w(
+        "example-robot-data's `panda_description/urdf/panda.urdf`, read by ndo "
+        "(`ndo_urdf::from_file` / `SerialArm.from_urdf`, chain `panda_link0` → `panda_hand`) "
+        "and by Pinocchio (`buildModelFromUrdf`, the two finger joints locked by "
+        "`buildReducedModel`), armature 0.1 on every joint, Y = c·I with c = 50, h = 1 ms. "
+        "Every call sees a new state of one smooth 1 s period of motion within the joint "
+        "limits (the same motion in Rust and in Python).\n"
+    )
+    if pr is not None:
+        step = pr["observer_step/foh"]["median"]
+        parts = sum(pr[k]["median"] for k in ("bias", "inertia_and_inverse", "expm"))
+        w("### Rust (criterion, `cargo bench -p ndo-urdf --bench panda`)\n")
+        w(
+            "| benchmark | median [95 % interval] | share of the foh step "
+            "| issue's prototype (another machine) |"
+        )
+        w("|---|---|---|---|")
+        rows = [
+            ("M(q) by CRBA (`Arm::inertia`)", "inertia", "rust_inertia"),
+            ("C q̇ + g by RNEA (`Arm::bias`)", "bias", "rust_bias"),
+            ("M(q) and M(q)⁻¹ (`Arm::inertia_and_inverse`, Cholesky)", "inertia_and_inverse", None),
+            ("`ndo_core::expm` of −h c M(q)⁻¹ (7×7, Padé [13/13])", "expm", "rust_expm"),
+            ("whole observer step, foh (exact, the target)", "observer_step/foh", "rust_step"),
+            ("whole observer step, zoh (exact, M at the last sample)", "observer_step/zoh", None),
+            ("whole observer step, rk4 (stable here at c = 50)", "observer_step/rk4", None),
+            ("whole observer step, euler", "observer_step/euler", None),
+        ]
+        for label, key, issue in rows:
+            ref = ns(ISSUE[issue]) if issue else ""
+            share = f"{pr[key]['median'] / step:.0%}"
+            w(f"| {label} | {ci(pr[key])} | {share} | {ref} |")
+        w(
+            "\nThe foh step is one bias (at the new sample), one M with its inverse (at the "
+            "mid-sample) and one (e^{−L h} − I) v, so the second, third and fourth rows nearly add "
+            f"up to it: {ns(parts)} "
+            f"against {ns(step)}. rk4 and euler replace the exponential by a few matrix-vector "
+            "products.\n"
+        )
+    if pp is None:
+        w("Pinocchio is not installed: no Python figures for the Panda.\n")
+        return
+    w("### From Python, beside Pinocchio (`benches/bench.py`)\n")
+    w(
+        f"Pinocchio {pp['pinocchio']}. The functions took turns within each of "
+        f"{pp['ndo_tuple']['n']} repeats, so the machine's load fell on all alike; a ratio is the "
+        "median of the per-repeat ratios. NumPy's BLAS on one thread.\n"
+    )
+    w("| what, per call | median (IQR) | issue (another machine) |")
+    w("|---|---|---|")
+    rows = [
+        ("Pinocchio `crba` (M)", "pin_crba"),
+        ("ndo `SerialArm.inertia` (M)", "ndo_inertia"),
+        ("Pinocchio `nonLinearEffects` (C q̇ + g)", "pin_nonlinear_effects"),
+        ("ndo `SerialArm.bias` (C q̇ + g)", "ndo_bias"),
+        ("`scipy.linalg.expm` of −h c M⁻¹ (7×7)", "scipy_expm"),
+        ("**ndo `Observer.step`, tuples of floats**", "ndo_tuple"),
+        ("ndo `Observer.step`, numpy arrays", "ndo_numpy"),
+        (
+            "exact Chen step with Pinocchio + `scipy.linalg.expm` (bench.py `PinocchioChen`)",
+            "pinocchio_scipy_chen",
+        ),
+        (
+            "momentum-observer step with Pinocchio + NumPy (`PinocchioMomentum`)",
+            "pinocchio_numpy_momentum",
+        ),
+        ("(benchmark loop alone)", "loop_overhead"),
+    ]
+    for label, key in rows:
+        ref = ns(ISSUE[key]) if key in ISSUE else ""
+        w(f"| {label} | {iqr(pp[key])} | {ref} |")
+    pc, pn = pp["ratio_pin_crba_to_ndo_inertia"], pp["ratio_pin_nle_to_ndo_bias"]
+    rt, rn = pp["ratio_pinocchio_scipy_to_ndo_tuple"], pp["ratio_pinocchio_scipy_to_ndo_numpy"]
+    w("\n| same-run ratio | median (IQR) |")
+    w("|---|---|")
+    w(
+        f"| Pinocchio `crba` / ndo `inertia` | {pc['median']:.2f} "
+        f"({pc['q1']:.2f} – {pc['q3']:.2f}) |"
+    )
+    w(
+        f"| Pinocchio `nonLinearEffects` / ndo `bias` | {pn['median']:.2f} "
+        f"({pn['q1']:.2f} – {pn['q3']:.2f}) |"
+    )
+    w(
+        f"| Pinocchio + SciPy Chen step / ndo `Observer.step`, tuples | {rt['median']:.1f} "
+        f"({rt['q1']:.1f} – {rt['q3']:.1f}) |"
+    )
+    w(
+        f"| Pinocchio + SciPy Chen step / ndo `Observer.step`, numpy | {rn['median']:.1f} "
+        f"({rn['q1']:.1f} – {rn['q3']:.1f}) |"
+    )
+    if pr is not None:
+        w(
+            f"| ndo `Observer.step` from Python / the same step in Rust (criterion, foh) | "
+            f"{pp['ndo_tuple']['median'] * 1e9 / pr['observer_step/foh']['median']:.2f} |"
+        )
+    run = pp["run"]
+    s = run["seconds"]
+    w(
+        f"\n`Observer.run` over {run['rows']:,} rows (the motion repeated, foh): "
+        f"{s['median']:.3f} s (IQR {s['q1']:.3f} – {s['q3']:.3f}), "
+        f"{run['rows_per_second'] / 1e3:.0f} k rows/s, "
+        f"{ns(s['median'] / run['rows'] * 1e9)} per row."
+    )
+    w(
+        f"\nThe Pinocchio + SciPy step is the same computation as ndo's: over 500 steps their "
+        f"estimates agree to {pp['chen_max_relative_gap']:.1e} of the estimate's size "
+        "(bench.py stops if they differ by more than 1e-9).\n"
+    )
+
+
+def panda_misses(w, pr, pp) -> None:
+    """What limits the Panda's targets, from this run's figures and a profile."""
+    if pr is None:
+        return
+    step = pr["observer_step/foh"]["median"]
+    expm, minv, bias = (pr[k]["median"] for k in ("expm", "inertia_and_inverse", "bias"))
+    if step > 2e3:
+        scale = ""
+        if pp is not None:
+            f = pp["pin_crba"]["median"] * 1e9 / ISSUE["pin_crba"]
+            g = pp["pin_nonlinear_effects"]["median"] * 1e9 / ISSUE["pin_nonlinear_effects"]
+            scale = (
+                f" This machine is slower than the issue's: Pinocchio's own `crba` and "
+                f"`nonLinearEffects` from Python take {f:.1f}× and {g:.1f}× the issue's figures "
+                f"here, so the step would take about {ns(step / f)} – {ns(step / g)} there; still "
+                "above 2 µs."
+            )
+        w(
+            f"- **Panda exact step in Rust (≤ 2 µs).** {ns(step)}: the 7×7 exponential "
+            f"{expm / step:.0%} of it, M with its inverse {minv / step:.0%}, the bias "
+            f"{bias / step:.0%} (criterion, this run). A callgrind profile (about 28 k "
+            "instructions per step at an IPC near 2.5, so arithmetic, not memory) puts about "
+            "11 k in the Padé [13/13] exponential (six 7×7 products of about 780 instructions "
+            "and nalgebra's general LU inverse of V − U, 3.5 k), 6.7 k in the CRBA plus 1.6 k "
+            "for M⁻¹ from its Cholesky factor, 6.6 k in the RNEA (14 `sincos` calls, about 180 "
+            "instructions each, are 2.5 k of the two), and 0.8 k in the full 7×7 product −hY·M⁻¹ "
+            "that Y = c·I would not need. The step only ever needs (e^{A} − I) v, and ‖A‖₁ is "
+            "bounded at construction (1.6 for this arm, about 0.5 along the motion): a "
+            "fixed-degree Taylor action on the vector (Al-Mohy and Higham 2011; 20 terms "
+            "meet f64's precision for ‖A‖₁ ≤ 1.6, checked against scipy to 1e-15) is 20 "
+            "matrix-vector products, about 2 k instructions, and applying M⁻¹ through its "
+            "Cholesky factor drops the explicit inverse and the 7×7 gain product too: about "
+            "28 k → 17 k instructions, some 40 % off the step. Building with "
+            "`-C target-cpu=native` (FMA, AVX2) took a scratch copy of the step 13 % faster. The "
+            "rest is CRBA and RNEA, which are on a par with Pinocchio's (the ratios above), so "
+            f"2 µs on this machine would need them faster as well.{scale}"
+        )
+    if pp is None:
+        return
+    rt = pp["ratio_pinocchio_scipy_to_ndo_tuple"]["median"]
+    py_step = pp["ndo_tuple"]["median"] * 1e9
+    chen = pp["pinocchio_scipy_chen"]["median"] * 1e9
+    if rt < 20:
+        binding = py_step - step
+        need = chen / 20 - binding
+        w(
+            f"- **Panda `Observer.step` ≥ 20× Pinocchio + SciPy.** The Pinocchio + SciPy step "
+            f"takes {ns(chen)} here, so 20× needs ndo's step from Python at {ns(chen / 20)}; it "
+            f"takes {ns(py_step)}, the Rust step {ns(step)} (criterion) and the binding and "
+            f"benchmark loop about {ns(binding)}. With that overhead the Rust step would have to "
+            f"come down to about {ns(need)}, {step / need:.1f}× faster: the exponential's fix "
+            "above gets most of the way, not all of it. (ndo's own dynamics are not the gap: "
+            "Pinocchio's `crba` and `nonLinearEffects` cost as much as ndo's from Python, and "
+            "the SciPy step is dominated by `expm` and NumPy's per-call overheads.)"
+        )
+    run = pp["run"]["rows_per_second"]
+    if run < 400e3:
+        w(
+            f"- **Panda `Observer.run` ≥ 400 k rows/s.** {ns(1e9 / run)} per row against "
+            f"{ns(step)} for the Rust step in criterion: the batch is the step in a loop (with "
+            "the rows copied in and out), and 400 k rows/s needs 2.5 µs per row; the same fix "
+            "applies."
+        )
 
 
 def main() -> None:
@@ -81,11 +359,16 @@ def main() -> None:
     run_foh = py["run"]["foh"]["rows_per_second"]
     scipy10 = py["solve_ivp"]["seconds_10s_extrapolated"]
     foh_lat = next(x for x in latency if x["method"] == "foh")
+    panda_rust = panda_criterion()
+    panda_py = py.get("panda")
     lines = []
     w = lines.append
     w("# Benchmark results\n")
     w(f"Measured {datetime.now(UTC):%Y-%m-%d %H:%M} UTC by `benches/run`, all in one run.\n")
-    w(f"- machine: {machine()} (shared, so only medians and same-run ratios mean anything)")
+    w(
+        f"- machine: {machine()} (shared, so only medians and same-run ratios mean anything)"
+        + load_during(sys.argv[3] if len(sys.argv) > 3 else None)
+    )
     w(
         f"- {rustc}; Python {py['python']}, numpy {py['numpy']}, scipy {py['scipy']}, "
         f"mujoco {py['mujoco']}, ndo {py['ndo']}"
@@ -126,6 +409,7 @@ def main() -> None:
     w(f"| ≥ 100× faster than solve_ivp | {r3:.0f}× | {status(r3 >= 100)} |")
     jit = foh_lat["p999_ns"] / foh_lat["p50_ns"]
     w(f"| jitter p99.9 / p50 ≤ 5 | {jit:.2f} | {status(jit <= 5)} |")
+    panda_targets(w, panda_rust, panda_py)
     w("")
     w("## Rust (criterion, `cargo bench -p ndo-core`)\n")
     w("| benchmark | f64 | f32 |")
@@ -235,6 +519,7 @@ def main() -> None:
         "\nThe SciPy loop and ndo's agree: final positions differ by "
         f"{sc['final_position_gap_vs_ndo']:.1e} rad after 1 s.\n"
     )
+    panda_section(w, panda_rust, panda_py)
     w("## What limits the misses\n")
     w(
         "- **euler step (≤ 20 ns).** A profile (`perf record` on `cargo run --release --example "
@@ -253,6 +538,7 @@ def main() -> None:
         "values/s); the explicit methods at c = 0.5 come closer (table above). 20 M rows/s would "
         "need a 50 ns foh step."
     )
+    panda_misses(w, panda_rust, panda_py)
     out = os.path.join(ROOT, "benches", "RESULTS.md")
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")
