@@ -7,6 +7,10 @@ straight from docs/theory.md §5 in the z form (not the d̂ form ndo-core uses):
 One in NumPy (exp(−L h) by eigendecomposition), one in plain Python floats
 (the same through complex arithmetic). They are the benchmarks' baselines
 and a cross-check of the core: their estimates must match ndo's.
+
+For n joints, PinocchioChen writes the same exact step with Pinocchio's
+dynamics and scipy.linalg.expm (the d̂ form, Y = c·I), and PinocchioMomentum
+the discrete momentum observer, a cost reference.
 """
 
 from __future__ import annotations
@@ -128,3 +132,88 @@ class PythonObserver:
         self.z = z
         self.last = (th1, th2, p, g)
         return (z[0] + p[0], z[1] + p[1])
+
+
+# --- n joints, with Pinocchio -----------------------------------------------------------
+
+
+def full_crba(pin, model, data):
+    """crba(q) as a full symmetric matrix (Pinocchio fills only the upper
+    triangle in some versions)."""
+    q = pin.neutral(model) + 0.3
+    m = pin.crba(model, data, q)
+    if np.array_equal(m, m.T):
+        return lambda q: pin.crba(model, data, q).copy()
+    return lambda q: (lambda m: np.triu(m) + np.triu(m, 1).T)(pin.crba(model, data, q))
+
+
+class PinocchioChen:
+    """Chen's observer, the exact first-order-hold step, written with Pinocchio
+    and scipy.linalg.expm as ndo-core computes it (crates/ndo-core/src/observer/
+    chen.rs, in the d̂ form): with G = C q̇ + g, Y = c·I,
+
+        b = d̂_{k−1} − (G_{k−1} − u),  a = M_mid (Y⁻¹ ΔG − Δq̇) / h,
+        Φ = expm(−Y M_mid⁻¹ h),       M_mid = M((q_{k−1} + q_k)/2),
+        d̂_k = (G_k − u) + b + (Φ − I)(b + a).
+
+    The first step only records the sample and returns d̂_0 = 0, as ndo's."""
+
+    def __init__(self, model, c: float, h: float):
+        import pinocchio as pin
+        from scipy.linalg import expm
+
+        self.pin, self.expm = pin, expm
+        self.model, self.data = model, model.createData()
+        self.inertia = full_crba(pin, model, self.data)
+        self.c, self.h = c, h
+        self.eye = np.eye(model.nv)
+        self.estimate = np.zeros(model.nv)
+        self.last = None
+
+    def step(self, q, dq, u):
+        pin = self.pin
+        q, dq, u = np.asarray(q, float), np.asarray(dq, float), np.asarray(u, float)
+        g1 = pin.nonLinearEffects(self.model, self.data, q, dq).copy()
+        if self.last is None:
+            self.last = (q, dq, g1)
+            return self.estimate.copy()
+        q0, dq0, g0 = self.last
+        m = self.inertia(0.5 * (q0 + q))
+        b = self.estimate - (g0 - u)
+        a = m @ ((g1 - g0) / self.c - (dq - dq0)) / self.h
+        phi = self.expm(np.linalg.inv(m) * (-self.c * self.h))
+        v = b + a
+        self.estimate = (g1 - u) + b + (phi @ v - v)
+        self.last = (q, dq, g1)
+        return self.estimate.copy()
+
+
+class PinocchioMomentum:
+    """The usual alternative on a real arm: the discrete generalized-momentum
+    observer (De Luca et al.), r_k = K (p_k − p_0 − h Σ_j (u_j + C_jᵀ q̇_j − g_j
+    + r_{j−1})), p = M q̇, in NumPy with Pinocchio's M, C and g. It estimates
+    the same d; a cost reference, not checked against ndo."""
+
+    def __init__(self, model, k: float, h: float):
+        import pinocchio as pin
+
+        self.pin = pin
+        self.model, self.data = model, model.createData()
+        self.inertia = full_crba(pin, model, self.data)
+        self.k, self.h = k, h
+        self.r = np.zeros(model.nv)
+        self.p0 = None
+        self.integral = np.zeros(model.nv)
+
+    def step(self, q, dq, u):
+        pin, model, data = self.pin, self.model, self.data
+        q, dq, u = np.asarray(q, float), np.asarray(dq, float), np.asarray(u, float)
+        p = self.inertia(q) @ dq
+        if self.p0 is None:
+            self.p0 = p
+            return self.r.copy()
+        ct_dq = pin.computeCoriolisMatrix(model, data, q, dq).T @ dq
+        g = pin.computeGeneralizedGravity(model, data, q)
+        self.integral += self.h * (u + ct_dq - g + self.r)
+        self.r = self.k * (p - self.p0 - self.integral)
+        return self.r.copy()

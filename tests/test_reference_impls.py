@@ -11,7 +11,7 @@ import pytest
 import ndo
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benches"))
-from reference_impls import NumpyObserver, PythonObserver
+from reference_impls import NumpyObserver, PinocchioChen, PythonObserver
 
 
 @pytest.mark.parametrize("impl", [NumpyObserver, PythonObserver])
@@ -34,3 +34,30 @@ def test_reference_implementations_match_ndo(impl, c):
     # The z form subtracts p = Y θ̇ (up to c · 4 rad/s) from itself, so it
     # loses about c·|θ̇| ulps that the d̂ form keeps.
     assert worst < 1e-12 * (scale + c * 4.0), worst
+
+
+def test_the_n_joint_step_matches_pinocchio_and_scipy():
+    """The exact (foh) step on the Panda against the same step written with Pinocchio's
+    dynamics and scipy.linalg.expm, over 2 s of motion: ndo applies exp(−L h) − I to the
+    vector by a planned Taylor series, SciPy forms the matrix exponential."""
+    import pinocchio as pin
+
+    from robot_models import PANDA, pinocchio_model, robot_data_file
+
+    locked = ["panda_finger_joint1", "panda_finger_joint2"]
+    path = robot_data_file(PANDA)
+    model = pinocchio_model(path, locked)
+    arm = ndo.SerialArm.from_urdf(path, tip="panda_hand")
+    for c in (5.0, 50.0, 300.0):
+        obs, ref = ndo.Observer(arm, c=c, dt=1e-3), PinocchioChen(model, c, 1e-3)
+        t = np.arange(2000)[:, None] * 1e-3
+        w = np.linspace(1.0, 2.5, 7)
+        theta = pin.neutral(model) + 0.6 * np.sin(w * t)
+        dtheta = 0.6 * w * np.cos(w * t)
+        u = 2.0 * np.sin(3.0 * t + np.arange(7))
+        ours = obs.run(theta, dtheta, u)
+        theirs = np.array(
+            [ref.step(theta[k], dtheta[k], u[k - 1] if k else np.zeros(7)) for k in range(2000)]
+        )
+        gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
+        assert gap <= 1e-12, (c, gap)

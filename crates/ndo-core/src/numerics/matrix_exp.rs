@@ -3,7 +3,8 @@
 use nalgebra::{Complex, Matrix2, SMatrix, SVector};
 
 use crate::Scalar;
-use crate::numerics::pade::{expm_minus_identity_pade, expm_pade};
+use crate::numerics::exp_times_vector::{ExpPlan, exp_minus_identity_times};
+use crate::numerics::pade::expm_pade;
 
 /// s = tr(A)/2 and δ² = s² − det A of a 2×2 matrix, whose eigenvalues are
 /// s ± δ: the two numbers every 2×2 closed form here starts from. δ² is
@@ -132,19 +133,19 @@ pub(crate) fn exp2_increment_coefficients<T: Scalar>(a: &Matrix2<T>) -> (T, T) {
 }
 
 /// (exp(A) − I) v, without forming exp(A) and subtracting I: through
-/// [`exp2_increment_coefficients`] for N = 2, otherwise through
-/// [`expm_minus_identity`] with at least `min_squarings` squarings.
+/// [`exp2_increment_coefficients`] for N = 2, otherwise by `plan`
+/// (`exp_times_vector.rs`).
 #[inline]
 pub(crate) fn expm_increment_times<T: Scalar, const N: usize>(
     a: &SMatrix<T, N, N>,
     v: &SVector<T, N>,
-    min_squarings: u32,
+    plan: ExpPlan<T>,
 ) -> SVector<T, N> {
     if N == 2 {
         let (p1, q) = exp2_increment_coefficients(&a.fixed_view::<2, 2>(0, 0).into_owned());
         v * p1 + (a * v) * q
     } else {
-        expm_minus_identity(a, min_squarings) * v
+        exp_minus_identity_times(a, v, plan)
     }
 }
 
@@ -168,24 +169,6 @@ pub fn expm<T: Scalar, const N: usize>(a: &SMatrix<T, N, N>) -> SMatrix<T, N, N>
     } else {
         expm_pade(a, 0)
     }
-}
-
-/// exp(A) − I for an N×N matrix, accurate to its own relative precision
-/// when A is small: the closed form for N = 2, otherwise the [13/13] Padé
-/// form of `pade.rs` with at least `min_squarings` squarings.
-pub(crate) fn expm_minus_identity<T: Scalar, const N: usize>(
-    a: &SMatrix<T, N, N>,
-    min_squarings: u32,
-) -> SMatrix<T, N, N> {
-    if N == 2 {
-        let (p1, q) = exp2_increment_coefficients(&a.fixed_view::<2, 2>(0, 0).into_owned());
-        let mut out = a * q;
-        for i in 0..N {
-            out[(i, i)] += p1;
-        }
-        return out;
-    }
-    expm_minus_identity_pade(a, min_squarings)
 }
 
 /// |z| for a complex number.

@@ -4,6 +4,7 @@
 
 pub(crate) mod bisect;
 pub(crate) mod cholesky;
+pub(crate) mod exp_times_vector;
 pub(crate) mod halton;
 pub(crate) mod matrix_exp;
 

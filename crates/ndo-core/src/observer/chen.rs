@@ -5,7 +5,8 @@ use nalgebra::{SMatrix, SVector};
 use crate::Scalar;
 use crate::error::{Error, check_ceiling, check_input, check_sample_time};
 use crate::model::Arm;
-use crate::numerics::pade::{norm1, squarings_for};
+use crate::numerics::exp_times_vector::ExpPlan;
+use crate::numerics::pade::norm1;
 use crate::observer::{
     Design, DesignState, Gain, Method, Observer, ObserverState, Sample, Update, stability_limit,
 };
@@ -103,14 +104,14 @@ pub struct Chen<T: Scalar, A: Arm<T, N>, const N: usize> {
 }
 
 /// What a step needs that depends only on its period h: 1/h and −h Y (so a
-/// step divides by nothing but det J), and the squarings of the N×N
-/// exponential (N ≠ 2), fixed from the bound on ‖L‖₁ so that every step of
+/// step divides by nothing but det J), and how the N×N exponential is
+/// applied (N ≠ 2), planned from the bound on ‖L‖₁ so that every step of
 /// that h costs the same.
 #[derive(Debug, Clone, Copy)]
 struct Period<T: Scalar, const N: usize> {
     inv_h: T,
     neg_h_y: SMatrix<T, N, N>,
-    squarings: u32,
+    plan: ExpPlan<T>,
 }
 
 impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
@@ -157,7 +158,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
             nominal: Period {
                 inv_h: T::one() / h,
                 neg_h_y,
-                squarings: squarings_at::<T, N>(l_norm_bound, h),
+                plan: plan_at::<T, N>(l_norm_bound, h),
             },
             l_norm_bound,
         };
@@ -228,7 +229,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
         u: &SVector<T, N>,
         period: &Period<T, N>,
     ) -> Result<(SVector<T, N>, T), Error> {
-        let (inv_h, neg_h_y, squarings) = (period.inv_h, &period.neg_h_y, period.squarings);
+        let (inv_h, neg_h_y, plan) = (period.inv_h, &period.neg_h_y, period.plan);
         let y = self.gain.matrix();
         let held = last.bias - u; // w0 + p0 = G_{k−1} − T
         let jump = now.dtheta - last.dtheta;
@@ -239,7 +240,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
                 .inertia_and_inverse(&last.theta)
                 .ok_or(Error::SingularInertia)?;
             let m = neg_h_y * j_inv; // −L h
-            let d = held + y * jump + b + self.method.increment(&m, &b, squarings);
+            let d = held + y * jump + b + self.method.increment(&m, &b, plan);
             return Ok((d, self.spectral_radius_of(&m, inv_h)));
         }
         let mid = (last.theta + now.theta) * T::of(0.5);
@@ -250,7 +251,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
         // a = L⁻¹σ, with L⁻¹ = J Y⁻¹ and σ = (w1 − w0)/h.
         let a = j * ((self.gain.inverse() * (now.bias - last.bias) - jump) * inv_h);
         let m = neg_h_y * j_inv; // −L h
-        let d = (now.bias - u) + b + self.method.increment(&m, &(b + a), squarings);
+        let d = (now.bias - u) + b + self.method.increment(&m, &(b + a), plan);
         Ok((d, self.spectral_radius_of(&m, inv_h)))
     }
 
@@ -332,7 +333,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Chen<T, A, N> {
                     Period {
                         inv_h: T::one() / h,
                         neg_h_y: self.gain.matrix() * -h,
-                        squarings: squarings_at::<T, N>(self.l_norm_bound, h),
+                        plan: plan_at::<T, N>(self.l_norm_bound, h),
                     }
                 };
                 self.integrate(&state.estimate, &last, &now, &sample.u, &period)?
@@ -352,14 +353,13 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Chen<T, A, N> {
     }
 }
 
-/// The squarings the N×N exponential of −L h needs for ‖L‖₁ ≤ `l_norm`
-/// (none for the 2×2 closed form, or for a bound that is not finite: the
-/// exponential then scales by the matrix's own norm).
-fn squarings_at<T: Scalar, const N: usize>(l_norm: T, h: T) -> u32 {
+/// How the N×N exponential of −L h is applied for ‖L‖₁ ≤ `l_norm` (unused
+/// by the 2×2 closed form).
+fn plan_at<T: Scalar, const N: usize>(l_norm: T, h: T) -> ExpPlan<T> {
     if N == 2 {
-        return 0;
+        return ExpPlan::Pade { squarings: 0 };
     }
-    squarings_for(l_norm * h).unwrap_or(0)
+    ExpPlan::for_norm::<N>(l_norm * h)
 }
 
 /// The gain the paper simulates with, c = 50 (Section IV-B): the default of

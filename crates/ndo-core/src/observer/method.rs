@@ -7,6 +7,7 @@ use nalgebra::{Complex, SMatrix, SVector};
 
 use crate::Scalar;
 use crate::numerics::bisect::{last_stable, march};
+use crate::numerics::exp_times_vector::ExpPlan;
 use crate::numerics::matrix_exp::{
     eigenvalues2, expm, expm_increment_times, modulus, spectral_radius,
 };
@@ -84,18 +85,18 @@ impl Method {
 
     /// (Φ − I) v for A = −L h, without forming Φ and without subtracting I
     /// from it, so that it keeps its precision as h → 0: the step's hot path
-    /// (docs/theory.md §5). `squarings` is the scaling of the exact methods'
-    /// N×N exponential (N ≠ 2), fixed by the caller from a bound on ‖A‖₁ so
-    /// that every step costs the same.
+    /// (docs/theory.md §5). `plan` is how the exact methods apply the N×N
+    /// exponential (N ≠ 2), fixed by the caller from a bound on ‖A‖₁ so that
+    /// every step costs the same.
     #[inline]
     pub(crate) fn increment<T: Scalar, const N: usize>(
         self,
         a: &SMatrix<T, N, N>,
         v: &SVector<T, N>,
-        squarings: u32,
+        plan: ExpPlan<T>,
     ) -> SVector<T, N> {
         match self {
-            Method::Foh | Method::Zoh => expm_increment_times(a, v, squarings),
+            Method::Foh | Method::Zoh => expm_increment_times(a, v, plan),
             Method::Euler => a * v,
             Method::Rk4 => {
                 // R(A) − I = A (I + A/2 (I + A/3 (I + A/4)))
