@@ -289,24 +289,18 @@ def panda_misses(w, pr, pp) -> None:
                 "above 2 µs."
             )
         w(
-            f"- **Panda exact step in Rust (≤ 2 µs).** {ns(step)}: the 7×7 exponential "
-            f"{expm / step:.0%} of it, M with its inverse {minv / step:.0%}, the bias "
-            f"{bias / step:.0%} (criterion, this run). A callgrind profile (about 28 k "
-            "instructions per step at an IPC near 2.5, so arithmetic, not memory) puts about "
-            "11 k in the Padé [13/13] exponential (six 7×7 products of about 780 instructions "
-            "and nalgebra's general LU inverse of V − U, 3.5 k), 6.7 k in the CRBA plus 1.6 k "
-            "for M⁻¹ from its Cholesky factor, 6.6 k in the RNEA (14 `sincos` calls, about 180 "
-            "instructions each, are 2.5 k of the two), and 0.8 k in the full 7×7 product −hY·M⁻¹ "
-            "that Y = c·I would not need. The step only ever needs (e^{A} − I) v, and ‖A‖₁ is "
-            "bounded at construction (1.6 for this arm, about 0.5 along the motion): a "
-            "fixed-degree Taylor action on the vector (Al-Mohy and Higham 2011; 20 terms "
-            "meet f64's precision for ‖A‖₁ ≤ 1.6, checked against scipy to 1e-15) is 20 "
-            "matrix-vector products, about 2 k instructions, and applying M⁻¹ through its "
-            "Cholesky factor drops the explicit inverse and the 7×7 gain product too: about "
-            "28 k → 17 k instructions, some 40 % off the step. Building with "
-            "`-C target-cpu=native` (FMA, AVX2) took a scratch copy of the step 13 % faster. The "
-            "rest is CRBA and RNEA, which are on a par with Pinocchio's (the ratios above), so "
-            f"2 µs on this machine would need them faster as well.{scale}"
+            f"- **Panda exact step in Rust (≤ 2 µs).** {ns(step)}. For comparison in this run: "
+            f"M with its inverse {ns(minv)} ({minv / step:.0%} of the step), the bias "
+            f"{ns(bias)} ({bias / step:.0%}), and the matrix exponential the step no longer "
+            f"forms {ns(expm)}. The step applies (e^A − I) v by a Taylor series on the vector, "
+            "planned at construction from the bound on ‖A‖₁ (docs/theory.md §5). That change "
+            "removed the Padé exponential, which was about 11 k of the step's 28 k "
+            "instructions under callgrind. What is left is CRBA and RNEA (6.7 k and 6.6 k "
+            "instructions, 14 `sincos` between them), M⁻¹ formed from its Cholesky factor "
+            "(1.6 k) and the 7×7 gain product −hY·M⁻¹ (0.8 k), which Y = c·I would not need. "
+            "A shared forward pass for CRBA and RNEA, M⁻¹ applied through its factor and a "
+            "scalar-gain path are the next steps; `-C target-cpu=native` took a scratch copy "
+            f"of the step 13 % faster.{scale}"
         )
     if pp is None:
         return
@@ -321,8 +315,8 @@ def panda_misses(w, pr, pp) -> None:
             f"takes {ns(chen)} here, so 20× needs ndo's step from Python at {ns(chen / 20)}; it "
             f"takes {ns(py_step)}, the Rust step {ns(step)} (criterion) and the binding and "
             f"benchmark loop about {ns(binding)}. With that overhead the Rust step would have to "
-            f"come down to about {ns(need)}, {step / need:.1f}× faster: the exponential's fix "
-            "above gets most of the way, not all of it. (ndo's own dynamics are not the gap: "
+            f"come down to about {ns(need)}, {step / need:.1f}× faster (the next steps above). "
+            "(ndo's own dynamics are not the gap: "
             "Pinocchio's `crba` and `nonLinearEffects` cost as much as ndo's from Python, and "
             "the SciPy step is dominated by `expm` and NumPy's per-call overheads.)"
         )
@@ -331,8 +325,8 @@ def panda_misses(w, pr, pp) -> None:
         w(
             f"- **Panda `Observer.run` ≥ 400 k rows/s.** {ns(1e9 / run)} per row against "
             f"{ns(step)} for the Rust step in criterion: the batch is the step in a loop (with "
-            "the rows copied in and out), and 400 k rows/s needs 2.5 µs per row; the same fix "
-            "applies."
+            "the rows copied in and out), and 400 k rows/s needs 2.5 µs per row; the same next "
+            "steps apply."
         )
 
 
