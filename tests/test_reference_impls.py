@@ -61,3 +61,32 @@ def test_the_n_joint_step_matches_pinocchio_and_scipy():
         )
         gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
         assert gap <= 1e-12, (c, gap)
+
+
+def test_the_n_joint_step_at_irregular_periods_matches_pinocchio_and_scipy():
+    """Periods from 0.5 to 1.5 times the nominal one: a shorter period reuses the nominal
+    plan of the exponential, a longer one scales by the matrix's norm; both stay exact."""
+    import pinocchio as pin
+
+    from robot_models import PANDA, pinocchio_model, robot_data_file
+
+    path = robot_data_file(PANDA)
+    model = pinocchio_model(path, ["panda_finger_joint1", "panda_finger_joint2"])
+    arm = ndo.SerialArm.from_urdf(path, tip="panda_hand", armature=[0.1] * 7)
+    model.armature = np.full(7, 0.1)
+    rng = np.random.default_rng(21)
+    dt = 1e-3 * rng.uniform(0.5, 1.5, 1500)
+    t = np.cumsum(dt)[:, None]
+    w = np.linspace(1.0, 2.5, 7)
+    theta = pin.neutral(model) + 0.6 * np.sin(w * t)
+    dtheta = 0.6 * w * np.cos(w * t)
+    u = 2.0 * np.sin(3.0 * t + np.arange(7))
+    ours = ndo.Observer(arm, c=50.0, dt=1e-3).run(theta, dtheta, u, dt=dt)
+    ref = PinocchioChen(model, 50.0, 1e-3)
+    theirs = []
+    for k in range(1500):
+        ref.h = dt[k]
+        theirs.append(ref.step(theta[k], dtheta[k], u[k - 1] if k else np.zeros(7)))
+    theirs = np.array(theirs)
+    gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
+    assert gap <= 1e-12, gap

@@ -625,10 +625,11 @@ def from_urdf(
     except UnicodeDecodeError as err:
         raise FileError(path, None, None, f"not UTF-8 text: {err.reason}") from err
     try:
-        arm = ndo.SerialArm.from_urdf_string(text, base, tip)
-        if armature is not None:
-            values = armature * arm.dof if len(armature) == 1 else armature
-            arm = ndo.SerialArm.from_urdf_string(text, base, tip, armature=values)
+        values = armature
+        if armature is not None and len(armature) == 1:
+            # One value for every joint: the joint count comes from the chain.
+            values = armature * ndo.SerialArm.from_urdf_string(text, base, tip).dof
+        arm = ndo.SerialArm.from_urdf_string(text, base, tip, armature=values)
     except ndo.NdoError as err:
         if err.argument == "armature":
             raise OptionError(f"--armature: {err}") from None

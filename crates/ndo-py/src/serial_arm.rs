@@ -752,7 +752,7 @@ impl PySerialArm {
                     PyTuple::new(py, [one(a), one(alpha), one(d), one(theta)])?,
                 )
             }
-            Frames::File => return Err(unreachable_arm::<()>().unwrap_err()),
+            Frames::File => return unreachable_arm(),
         };
         PyTuple::new(
             py,

@@ -5,7 +5,7 @@ use ndo_core::nalgebra::{SVector, Vector3};
 use ndo_core::{Body, Joint, JointLimits, SerialArm, Transform};
 
 use crate::document::{JointElement, JointType, Robot};
-use crate::error::{Element, UrdfError};
+use crate::error::UrdfError;
 use crate::rigid_body::{MassPart, check_link_inertia, combine};
 
 /// A moving joint of the chain, with the frame it gets once the fixed joints
@@ -348,9 +348,11 @@ impl Walk<'_> {
         // link's frame before the first moving joint).
         let mut pose = Transform::identity();
         let mut link = base;
-        for &j in path.iter().chain(core::iter::once(&usize::MAX)) {
-            let next = (j != usize::MAX).then_some(j);
-            if !joints.is_empty() {
+        // The moving joint whose body is being collected.
+        let mut moving: Option<usize> = None;
+        // Each joint of the path, then None for what hangs below the tip.
+        for next in path.iter().copied().map(Some).chain(core::iter::once(None)) {
+            if moving.is_some() {
                 self.ride(link, &pose, next, &mut parts)?;
             }
             let Some(j) = next else { break };
@@ -373,9 +375,10 @@ impl Walk<'_> {
                             ),
                         ));
                     }
-                    if let Some(previous) = joints.last() {
+                    if let Some(previous) = moving {
                         bodies.push(self.body_of(previous, &mut parts, &mut body_links)?);
                     }
+                    moving = Some(j);
                     let origin = pose * joint.origin;
                     let model_joint = match kind {
                         JointType::Prismatic => Joint::prismatic(origin, joint.axis),
@@ -397,7 +400,7 @@ impl Walk<'_> {
             }
             link = self.child_link(j);
         }
-        let Some(last) = joints.last() else {
+        let Some(last) = moving else {
             return Err(UrdfError::JointCount { found: 0, max: 0 });
         };
         bodies.push(self.body_of(last, &mut parts, &mut body_links)?);
@@ -416,26 +419,15 @@ impl Walk<'_> {
     /// The body `joint` moves, from the parts collected since it.
     fn body_of(
         &self,
-        joint: &ChainJoint,
+        joint: usize,
         parts: &mut Vec<MassPart>,
         body_links: &mut Vec<Vec<String>>,
     ) -> Result<Body<f64>, UrdfError> {
         let taken = core::mem::take(parts);
         let links: Vec<String> = taken.iter().map(|p| p.link.clone()).collect();
         if taken.iter().all(|p| p.inertial.is_none()) {
-            let element = self
-                .robot
-                .joints
-                .iter()
-                .find(|j| j.element.name == joint.name)
-                .map(|j| j.element.clone())
-                .unwrap_or(Element {
-                    kind: "joint",
-                    name: joint.name.clone(),
-                    line: 0,
-                });
             return Err(UrdfError::NoInertial {
-                joint: element,
+                joint: self.robot.joints[joint].element.clone(),
                 links,
             });
         }

@@ -87,13 +87,13 @@ fn scaled<T: Scalar, const N: usize>(
     min_squarings: u32,
 ) -> Option<(SMatrix<T, N, N>, u32)> {
     let s = squarings_for(norm1(a))?.max(min_squarings);
-    // 2^−s as a product of exact halvings (s may exceed f64's exponent range
-    // for a power computed at once).
-    let mut x = *a;
+    // 2^−s by exact halvings of a scalar (s ≤ 1024 for any finite norm, so
+    // it stays representable), then one scaling of the matrix.
+    let mut scale = T::one();
     for _ in 0..s {
-        x *= T::of(0.5);
+        scale *= T::of(0.5);
     }
-    Some((x, s))
+    Some((a * scale, s))
 }
 
 /// The scaled approximant's parts: (V − U)⁻¹, U, V and the squarings s;

@@ -98,15 +98,13 @@ pub struct Chen<T: Scalar, A: Arm<T, N>, const N: usize> {
     lambda_max: T,
     /// What the step needs of the nominal h, computed once.
     nominal: Period<T, N>,
-    /// A bound on ‖L(q)‖₁ = ‖Y M(q)⁻¹‖₁ over the configurations, 1/s: the
-    /// exponential's scaling for any h follows from it.
-    l_norm_bound: T,
 }
 
 /// What a step needs that depends only on its period h: 1/h and −h Y (so a
 /// step divides by nothing but det J), and how the N×N exponential is
-/// applied (N ≠ 2), planned from the bound on ‖L‖₁ so that every step of
-/// that h costs the same.
+/// applied (N ≠ 2), planned from a bound on ‖L‖₁ so that every step of that
+/// h costs the same. A shorter period reuses the nominal plan (its ‖L h‖₁ is
+/// smaller); a longer one scales by the matrix's own norm.
 #[derive(Debug, Clone, Copy)]
 struct Period<T: Scalar, const N: usize> {
     inv_h: T,
@@ -160,7 +158,6 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
                 neg_h_y,
                 plan: plan_at::<T, N>(l_norm_bound, h),
             },
-            l_norm_bound,
         };
         design.probe()?;
         Ok(design)
@@ -327,16 +324,22 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Chen<T, A, N> {
         let (estimate, lambda_h) = match state.last {
             None => (state.estimate, T::zero()),
             Some(last) => {
+                let other;
                 let period = if h == self.h {
-                    self.nominal
+                    &self.nominal
                 } else {
-                    Period {
+                    other = Period {
                         inv_h: T::one() / h,
                         neg_h_y: self.gain.matrix() * -h,
-                        plan: plan_at::<T, N>(self.l_norm_bound, h),
-                    }
+                        plan: if h < self.h {
+                            self.nominal.plan
+                        } else {
+                            ExpPlan::Pade { squarings: 0 }
+                        },
+                    };
+                    &other
                 };
-                self.integrate(&state.estimate, &last, &now, &sample.u, &period)?
+                self.integrate(&state.estimate, &last, &now, &sample.u, period)?
             }
         };
         Ok(Update {

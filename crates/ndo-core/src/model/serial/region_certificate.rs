@@ -6,7 +6,7 @@ use nalgebra::{SMatrix, SVector};
 use super::SerialArm;
 use super::bounds::for_each_sampled_configuration;
 use crate::Scalar;
-use crate::error::{Error, require_each};
+use crate::error::{Error, require_each, require_non_negative};
 use crate::model::Arm;
 use crate::numerics::symmetric_eigen::symmetric_extremes;
 use crate::observer::Gain;
@@ -78,7 +78,7 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         gain: &Gain<T, N>,
         dq_max: &SVector<T, N>,
     ) -> Result<RegionCertificate<T>, Error> {
-        let sampled = self.sample_region(gain, dq_max)?;
+        let sampled = self.sample_region(Some(gain), dq_max)?;
         let w = *gain.inverse();
         let (sym_low, _) = symmetric_extremes(&(w + w.transpose()));
         let w_norm2 = symmetric_extremes(&(w.transpose() * w)).1;
@@ -126,16 +126,8 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         rate: T,
         dq_max: &SVector<T, N>,
     ) -> Result<Bounded<T>, Error> {
-        if !(rate >= T::zero() && rate.is_finite()) {
-            return Err(Error::InvalidParameter {
-                name: "rate",
-                index: None,
-                value: rate.to_f64(),
-                requirement: "must be finite and >= 0",
-            });
-        }
-        let gain = Gain::new(SMatrix::identity())?;
-        let sampled = self.sample_region(&gain, dq_max)?;
+        require_non_negative("rate", rate)?;
+        let sampled = self.sample_region(None, dq_max)?;
         let half = T::of(0.5);
         Ok(Bounded {
             bound: (rate * self.inertia_bound() + self.inertia_rate_bound(dq_max)) * half,
@@ -143,26 +135,16 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         })
     }
 
-    /// The sampled side of the certificate.
+    /// The sampled side of the certificate; without a gain, only the
+    /// extremes of M and Ṁ (the margin stays +∞).
     fn sample_region(
         &self,
-        gain: &Gain<T, N>,
+        gain: Option<&Gain<T, N>>,
         dq_max: &SVector<T, N>,
     ) -> Result<Sampled<T>, Error> {
-        require_each("dtheta_max", dq_max, |name, v: T| {
-            if v >= T::zero() && v.is_finite() {
-                Ok(v)
-            } else {
-                Err(Error::InvalidParameter {
-                    name,
-                    index: None,
-                    value: v.to_f64(),
-                    requirement: "must be finite and >= 0",
-                })
-            }
-        })?;
-        let w = *gain.inverse();
-        let sym = w + w.transpose();
+        require_each("dtheta_max", dq_max, require_non_negative)?;
+        // W = Y⁻¹ and W + Wᵀ, once.
+        let weights = gain.map(|g| (*g.inverse(), g.inverse() + g.inverse().transpose()));
         let mut out = Sampled {
             inertia_max: T::zero(),
             weighted_inertia_max: T::zero(),
@@ -172,9 +154,11 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         for_each_sampled_configuration(self, |q| {
             let m = self.inertia(q);
             out.inertia_max = out.inertia_max.max(symmetric_extremes(&m).1);
-            out.weighted_inertia_max = out
-                .weighted_inertia_max
-                .max(symmetric_extremes(&(w.transpose() * m * w)).1);
+            if let Some((w, _)) = &weights {
+                out.weighted_inertia_max = out
+                    .weighted_inertia_max
+                    .max(symmetric_extremes(&(w.transpose() * m * w)).1);
+            }
             // ∂M/∂q_i q̇max_i, so that Ṁ at a vertex is a signed sum of them.
             let parts: [SMatrix<T, N, N>; N] = core::array::from_fn(|i| {
                 let mut e = SVector::<T, N>::zeros();
@@ -193,9 +177,11 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
                 }
                 let (lo, hi) = symmetric_extremes(&mdot);
                 out.inertia_rate_max = out.inertia_rate_max.max(hi.max(-lo));
-                for signed in [mdot, -mdot] {
-                    let q_matrix = sym - w.transpose() * signed * w;
-                    out.margin = out.margin.min(symmetric_extremes(&q_matrix).0);
+                if let Some((w, sym)) = &weights {
+                    for signed in [mdot, -mdot] {
+                        let q_matrix = sym - w.transpose() * signed * w;
+                        out.margin = out.margin.min(symmetric_extremes(&q_matrix).0);
+                    }
                 }
             }
             Ok(())
