@@ -16,6 +16,10 @@ pub trait Scalar: RealField + Copy + Default {
     /// in a sample, its bias G and its estimate, so that products of two
     /// accepted values, and sums of a few, stay finite.
     fn ceiling() -> Self;
+    /// (sin x, cos x) of a joint angle: for `f64` the reduction and
+    /// polynomials of `numerics/sin_cos.rs` (within 2 ulp, several times
+    /// cheaper than libm), for `f32` [`RealField`]'s.
+    fn sin_cos_angle(self) -> (Self, Self);
 }
 
 impl Scalar for f32 {
@@ -31,6 +35,10 @@ impl Scalar for f32 {
     fn ceiling() -> Self {
         1.844_674_3e19 // √f32::MAX, rounded down
     }
+    #[inline(always)]
+    fn sin_cos_angle(self) -> (Self, Self) {
+        nalgebra::ComplexField::sin_cos(self)
+    }
 }
 
 impl Scalar for f64 {
@@ -45,5 +53,9 @@ impl Scalar for f64 {
     #[inline(always)]
     fn ceiling() -> Self {
         1.340_780_792_994_259_6e154 // √f64::MAX, rounded down
+    }
+    #[inline(always)]
+    fn sin_cos_angle(self) -> (Self, Self) {
+        crate::numerics::sin_cos::sin_cos(self)
     }
 }

@@ -1071,3 +1071,29 @@ fn chen_observer_converges_on_the_panda_like_chain() {
     assert!(10.0 * slowest < 0.5);
     assert!(worst_late < 1e-2 * d.amax(), "{worst_late:e}");
 }
+
+// ------------------------------------- the norm that plans the exact step
+
+/// The sampled bound on ‖M(q)⁻¹‖₁ that plans the exact step's exponential
+/// holds at 2000 other configurations within the limits, and is tighter
+/// than the eigenvalue bound √N / λmin it replaces.
+#[test]
+fn the_inverse_inertia_norm_bound_holds_away_from_its_sample() {
+    let arm = panda::panda::<f64>();
+    let bound = arm.inverse_inertia_norm_bound();
+    let mut rng = Rng(11);
+    let mut largest: f64 = 0.0;
+    for _ in 0..2000 {
+        let (q, _, _) = state(&arm, &mut rng);
+        let inv = arm.inertia(&q).try_inverse().unwrap();
+        let norm1 = (0..7)
+            .map(|j| inv.column(j).iter().map(|x| x.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        largest = largest.max(norm1);
+    }
+    assert!(largest <= bound, "‖M⁻¹‖₁ = {largest} > bound {bound}");
+    // Within the 1.25 margin of the largest seen: not vacuous.
+    assert!(bound <= 1.3 * largest, "bound {bound} far above {largest}");
+    let eigen = 7f64.sqrt() / arm.inertia_bounds().lower;
+    assert!(bound < eigen, "bound {bound} ≥ √N/λmin = {eigen}");
+}

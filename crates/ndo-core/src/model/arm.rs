@@ -104,6 +104,16 @@ pub trait Arm<T: Scalar, const N: usize> {
     /// Bounds on the eigenvalues of M(q) over the arm's configuration range.
     fn inertia_bounds(&self) -> InertiaBounds<T>;
 
+    /// A bound on ‖M(q)⁻¹‖₁ (the largest column sum of magnitudes) over the
+    /// configuration range. It plans the exact step's N×N exponential once
+    /// (docs/theory.md §5); a step whose matrix exceeds the plan falls back
+    /// to a slower form of the same accuracy, so a bound that fails costs
+    /// time, never accuracy. The default, √N / `lower`, holds wherever
+    /// [`Arm::inertia_bounds`] does.
+    fn inverse_inertia_norm_bound(&self) -> T {
+        T::of(N as f64).sqrt() / self.inertia_bounds().lower
+    }
+
     /// Visits configurations that cover the whole range of M(q) exactly, for
     /// arms whose inertia depends on so few coordinates that they can be
     /// swept (the planar two-link arm: θ2 from 0 to π), and returns `true`;

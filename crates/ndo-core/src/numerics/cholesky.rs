@@ -25,12 +25,14 @@ pub(crate) fn cholesky_or_failing_pivot<T: Scalar, const N: usize>(
         }
         let lkk = d.sqrt();
         l[(k, k)] = lkk;
+        // One division per column, not per entry.
+        let inverse_lkk = T::one() / lkk;
         for i in (k + 1)..N {
             let mut s = a[(i, k)];
             for j in 0..k {
                 s -= l[(i, j)] * l[(k, j)];
             }
-            l[(i, k)] = s / lkk;
+            l[(i, k)] = s * inverse_lkk;
         }
     }
     Ok(l)
@@ -45,12 +47,14 @@ pub(crate) fn inverse_from_cholesky<T: Scalar, const N: usize>(
     let mut w = SMatrix::<T, N, N>::zeros();
     for j in 0..N {
         w[(j, j)] = T::one() / l[(j, j)];
+    }
+    for j in 0..N {
         for i in (j + 1)..N {
             let mut s = T::zero();
             for k in j..i {
                 s += l[(i, k)] * w[(k, j)];
             }
-            w[(i, j)] = -s / l[(i, i)];
+            w[(i, j)] = -s * w[(i, i)];
         }
     }
     let mut inv = SMatrix::<T, N, N>::zeros();

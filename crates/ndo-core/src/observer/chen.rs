@@ -100,7 +100,7 @@ pub struct Chen<T: Scalar, A: Arm<T, N>, const N: usize> {
     nominal: Period<T, N>,
 }
 
-/// What a step needs that depends only on its period h: 1/h and −h Y (so a
+/// What a step needs that depends only on its period h: 1/h, −h and −h Y (so a
 /// step divides by nothing but det J), and how the N×N exponential is
 /// applied (N ≠ 2), planned from a bound on ‖L‖₁ so that every step of that
 /// h costs the same. A shorter period reuses the nominal plan (its ‖L h‖₁ is
@@ -108,6 +108,7 @@ pub struct Chen<T: Scalar, A: Arm<T, N>, const N: usize> {
 #[derive(Debug, Clone, Copy)]
 struct Period<T: Scalar, const N: usize> {
     inv_h: T,
+    neg_h: T,
     neg_h_y: SMatrix<T, N, N>,
     plan: ExpPlan<T>,
 }
@@ -143,9 +144,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
                 lambda_h: (limit.max_eigenvalue * h).to_f64(),
             });
         }
-        // ‖Y M⁻¹‖₁ ≤ ‖Y‖₁ ‖M⁻¹‖₁ ≤ ‖Y‖₁ √N / λmin(M).
-        let l_norm_bound =
-            norm1(gain.matrix()) * T::of(N as f64).sqrt() / arm.inertia_bounds().lower;
+        // ‖Y M⁻¹‖₁ ≤ ‖Y‖₁ ‖M⁻¹‖₁.
+        let l_norm_bound = norm1(gain.matrix()) * arm.inverse_inertia_norm_bound();
         let design = Self {
             arm,
             gain,
@@ -155,6 +155,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
             lambda_max: limit.max_eigenvalue,
             nominal: Period {
                 inv_h: T::one() / h,
+                neg_h: -h,
                 neg_h_y,
                 plan: plan_at::<T, N>(l_norm_bound, h),
             },
@@ -226,18 +227,24 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
         u: &SVector<T, N>,
         period: &Period<T, N>,
     ) -> Result<(SVector<T, N>, T), Error> {
-        let (inv_h, neg_h_y, plan) = (period.inv_h, &period.neg_h_y, period.plan);
+        let (inv_h, neg_h, neg_h_y, plan) =
+            (period.inv_h, period.neg_h, &period.neg_h_y, period.plan);
         let y = self.gain.matrix();
         let held = last.bias - u; // w0 + p0 = G_{k−1} − T
         let jump = now.dtheta - last.dtheta;
         let b = previous - held;
+        // With Y = c·I every product with Y is a scaling (the same numbers).
+        let scale = self.gain.scale();
         if self.method == Method::Zoh {
             let (_, j_inv) = self
                 .arm
                 .inertia_and_inverse(&last.theta)
                 .ok_or(Error::SingularInertia)?;
-            let m = neg_h_y * j_inv; // −L h
-            let d = held + y * jump + b + self.method.increment(&m, &b, plan);
+            let (m, y_jump) = match scale {
+                Some(c) => (j_inv * (c * neg_h), jump * c),
+                None => (neg_h_y * j_inv, y * jump),
+            }; // −L h, Y Δθ̇
+            let d = held + y_jump + b + self.method.increment(&m, &b, plan);
             return Ok((d, self.spectral_radius_of(&m, inv_h)));
         }
         let mid = (last.theta + now.theta) * T::of(0.5);
@@ -245,9 +252,17 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Chen<T, A, N> {
             .arm
             .inertia_and_inverse(&mid)
             .ok_or(Error::SingularInertia)?;
-        // a = L⁻¹σ, with L⁻¹ = J Y⁻¹ and σ = (w1 − w0)/h.
-        let a = j * ((self.gain.inverse() * (now.bias - last.bias) - jump) * inv_h);
-        let m = neg_h_y * j_inv; // −L h
+        // a = L⁻¹σ, with L⁻¹ = J Y⁻¹ and σ = (w1 − w0)/h; m = −L h.
+        let (a, m) = match scale {
+            Some(c) => (
+                j * (((now.bias - last.bias) * (T::one() / c) - jump) * inv_h),
+                j_inv * (c * neg_h),
+            ),
+            None => (
+                j * ((self.gain.inverse() * (now.bias - last.bias) - jump) * inv_h),
+                neg_h_y * j_inv,
+            ),
+        };
         let d = (now.bias - u) + b + self.method.increment(&m, &(b + a), plan);
         Ok((d, self.spectral_radius_of(&m, inv_h)))
     }
@@ -330,6 +345,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Chen<T, A, N> {
                 } else {
                     other = Period {
                         inv_h: T::one() / h,
+                        neg_h: -h,
                         neg_h_y: self.gain.matrix() * -h,
                         plan: if h < self.h {
                             self.nominal.plan

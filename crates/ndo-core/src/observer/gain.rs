@@ -16,6 +16,9 @@ use crate::error::{Error, require_positive};
 pub struct Gain<T: Scalar, const N: usize> {
     y: SMatrix<T, N, N>,
     y_inv: SMatrix<T, N, N>,
+    /// c when Y = c·I exactly, so that a step scales instead of multiplying
+    /// matrices.
+    scale: Option<T>,
 }
 
 impl<T: Scalar, const N: usize> Gain<T, N> {
@@ -45,7 +48,15 @@ impl<T: Scalar, const N: usize> Gain<T, N> {
                 reason: "Y is numerically singular",
             });
         }
-        Ok(Self { y, y_inv })
+        let c = y[(0, 0)];
+        if y == SMatrix::<T, N, N>::identity() * c && (T::one() / c).is_finite() {
+            return Self::scaled_identity(c);
+        }
+        Ok(Self {
+            y,
+            y_inv,
+            scale: None,
+        })
     }
 
     /// The paper's design generalised to N joints: Y = c times the
@@ -76,7 +87,11 @@ impl<T: Scalar, const N: usize> Gain<T, N> {
                 requirement: "must be large enough that 1/c is finite",
             });
         }
-        Ok(Self { y, y_inv })
+        Ok(Self {
+            y,
+            y_inv,
+            scale: None,
+        })
     }
 
     /// Y = c·I: the default for arms other than the paper's two-link one,
@@ -100,6 +115,7 @@ impl<T: Scalar, const N: usize> Gain<T, N> {
         Ok(Self {
             y: SMatrix::identity() * c,
             y_inv: SMatrix::identity() * inv,
+            scale: Some(c),
         })
     }
 
@@ -111,6 +127,12 @@ impl<T: Scalar, const N: usize> Gain<T, N> {
     /// Y⁻¹.
     pub fn inverse(&self) -> &SMatrix<T, N, N> {
         &self.y_inv
+    }
+
+    /// c if Y = c·I (made by [`Gain::scaled_identity`], or by [`Gain::new`]
+    /// from exactly such a matrix), else `None`.
+    pub fn scale(&self) -> Option<T> {
+        self.scale
     }
 
     /// The error for a gain so large that an ordinary sample overflows.
@@ -126,5 +148,27 @@ impl<T: Scalar, const N: usize> Gain<T, N> {
             requirement: "too large for this sample time: an ordinary sample (1 rad/s) \
                           would overflow the estimate",
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix3;
+
+    #[test]
+    fn knows_when_it_is_a_scaled_identity() {
+        assert_eq!(Gain::<f64, 3>::scaled_identity(4.0).unwrap().scale(), Some(4.0));
+        let y = Matrix3::identity() * 2.5;
+        let g = Gain::new(y).unwrap();
+        assert_eq!(g.scale(), Some(2.5));
+        assert_eq!(*g.inverse(), Matrix3::identity() * 0.4);
+        assert_eq!(Gain::<f64, 3>::paper(4.0).unwrap().scale(), None);
+        let mut y = Matrix3::identity() * 2.5;
+        y[(2, 2)] = 2.6;
+        assert_eq!(Gain::new(y).unwrap().scale(), None);
+        y[(2, 2)] = 2.5;
+        y[(0, 1)] = 1e-300;
+        assert_eq!(Gain::new(y).unwrap().scale(), None);
     }
 }

@@ -7,8 +7,9 @@ use super::{JointKind, JointLimits, SerialArm};
 use crate::Scalar;
 use crate::error::Error;
 use crate::model::{Arm, InertiaBounds};
-use crate::numerics::cholesky::cholesky_or_failing_pivot;
+use crate::numerics::cholesky::{cholesky_or_failing_pivot, inverse_from_cholesky};
 use crate::numerics::halton::{nth_prime, radical_inverse};
+use crate::numerics::pade::norm1;
 use crate::numerics::symmetric_eigen::symmetric_extremes;
 
 /// How many points of the Halton sequence are sampled.
@@ -43,12 +44,16 @@ const UPPER_FACTOR: f64 = 1.25;
 /// Every sampled M(q), and M(0), must pass a Cholesky factorization in
 /// which each joint's pivot exceeds 64 N ε times its diagonal entry;
 /// the first that does not names its joint.
+///
+/// The same sample gives the bound on ‖M(q)⁻¹‖₁ of
+/// [`Arm::inverse_inertia_norm_bound`]: 1.25 times the largest sampled.
 pub(super) fn sampled_inertia_bounds<T: Scalar, const N: usize>(
     arm: &SerialArm<T, N>,
-) -> Result<InertiaBounds<T>, Error> {
+) -> Result<(InertiaBounds<T>, T), Error> {
     let tolerance = T::of(64.0 * N as f64) * T::default_epsilon();
     let mut lowest = T::one() / T::zero();
     let mut highest = T::zero();
+    let mut inverse_norm = T::zero();
     let mut visit = |q: &SVector<T, N>, counts: bool| -> Result<(), Error> {
         let m = arm.inertia(q);
         if let Some(bad) = m.iter().find(|x| !x.is_finite()) {
@@ -58,19 +63,23 @@ pub(super) fn sampled_inertia_bounds<T: Scalar, const N: usize>(
                 margin: bad.to_f64(),
             });
         }
-        if let Err((joint, pivot)) = cholesky_or_failing_pivot(&m, tolerance) {
-            return Err(Error::InvalidParameter {
-                name: "joint",
-                index: Some(joint),
-                value: pivot.to_f64(),
-                requirement: "must move some mass or inertia that the joints before it do not, \
+        let l = match cholesky_or_failing_pivot(&m, tolerance) {
+            Ok(l) => l,
+            Err((joint, pivot)) => {
+                return Err(Error::InvalidParameter {
+                    name: "joint",
+                    index: Some(joint),
+                    value: pivot.to_f64(),
+                    requirement: "must move some mass or inertia that the joints before it do not, \
                               or have armature: M(q) is singular (value: its Cholesky pivot)",
-            });
-        }
+                });
+            }
+        };
         if counts {
             let (lo, hi) = symmetric_extremes(&m);
             lowest = lowest.min(lo);
             highest = highest.max(hi);
+            inverse_norm = inverse_norm.max(norm1(&inverse_from_cholesky(&l)));
         }
         Ok(())
     };
@@ -84,10 +93,11 @@ pub(super) fn sampled_inertia_bounds<T: Scalar, const N: usize>(
             margin: lowest.to_f64(),
         });
     }
-    Ok(InertiaBounds {
+    let bounds = InertiaBounds {
         lower: lowest * T::of(LOWER_FACTOR),
         upper: highest * T::of(UPPER_FACTOR),
-    })
+    };
+    Ok((bounds, inverse_norm * T::of(UPPER_FACTOR)))
 }
 
 /// Visits the sample of configurations described at

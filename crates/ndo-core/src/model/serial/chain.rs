@@ -77,6 +77,8 @@ pub struct SerialArm<T: Scalar, const N: usize> {
     /// Each body's inertia about its frame's origin, in its frame's axes.
     pub(super) inertias: [SpatialInertia<T>; N],
     bounds: InertiaBounds<T>,
+    /// ‖M(q)⁻¹‖₁ bounded from the same sample as `bounds`.
+    inverse_norm: T,
 }
 
 /// Body i's frame in the base at some q: its orientation R_i, its origin p_i
@@ -162,8 +164,9 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
                 lower: T::one(),
                 upper: T::one(),
             },
+            inverse_norm: T::one(),
         };
-        arm.bounds = sampled_inertia_bounds(&arm)?;
+        (arm.bounds, arm.inverse_norm) = sampled_inertia_bounds(&arm)?;
         Ok(arm)
     }
 
@@ -361,5 +364,11 @@ impl<T: Scalar, const N: usize> Arm<T, N> for SerialArm<T, N> {
     /// docs/theory.md §9.
     fn inertia_bounds(&self) -> InertiaBounds<T> {
         self.bounds
+    }
+
+    /// 1.25 times the largest ‖M(q)⁻¹‖₁ over the configurations sampled for
+    /// [`Arm::inertia_bounds`]: sampled, not rigorous.
+    fn inverse_inertia_norm_bound(&self) -> T {
+        self.inverse_norm
     }
 }

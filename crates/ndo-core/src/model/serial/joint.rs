@@ -128,7 +128,7 @@ impl<T: Scalar> JointMotion<T> {
     pub(super) fn at(&self, q: T) -> (Matrix3<T>, Vector3<T>) {
         match self.kind {
             JointKind::Revolute => {
-                let (s, c) = q.sin_cos();
+                let (s, c) = q.sin_cos_angle();
                 (
                     self.rotation + self.sine_term * s + self.versine_term * (T::one() - c),
                     self.translation,
