@@ -282,25 +282,32 @@ def panda_misses(w, pr, pp) -> None:
         if pp is not None:
             f = pp["pin_crba"]["median"] * 1e9 / ISSUE["pin_crba"]
             g = pp["pin_nonlinear_effects"]["median"] * 1e9 / ISSUE["pin_nonlinear_effects"]
+            there = (step / f, step / g)
+            verdict = "below" if max(there) <= 2e3 else "above" if min(there) > 2e3 else "around"
             scale = (
                 f" This machine is slower than the issue's: Pinocchio's own `crba` and "
                 f"`nonLinearEffects` from Python take {f:.1f}× and {g:.1f}× the issue's figures "
-                f"here, so the step would take about {ns(step / f)} – {ns(step / g)} there; still "
-                "above 2 µs."
+                f"here, so scaled by them the step would take about {ns(min(there))} – "
+                f"{ns(max(there))} there, {verdict} 2 µs; the target is judged here, as "
+                "measured, not scaled."
             )
         w(
             f"- **Panda exact step in Rust (≤ 2 µs).** {ns(step)}. For comparison in this run: "
             f"M with its inverse {ns(minv)} ({minv / step:.0%} of the step), the bias "
-            f"{ns(bias)} ({bias / step:.0%}), and the matrix exponential the step no longer "
-            f"forms {ns(expm)}. The step applies (e^A − I) v by a Taylor series on the vector, "
-            "planned at construction from the bound on ‖A‖₁ (docs/theory.md §5). That change "
-            "removed the Padé exponential, which was about 11 k of the step's 28 k "
-            "instructions under callgrind. What is left is CRBA and RNEA (6.7 k and 6.6 k "
-            "instructions, 14 `sincos` between them), M⁻¹ formed from its Cholesky factor "
-            "(1.6 k) and the 7×7 gain product −hY·M⁻¹ (0.8 k), which Y = c·I would not need. "
-            "A shared forward pass for CRBA and RNEA, M⁻¹ applied through its factor and a "
-            "scalar-gain path are the next steps; `-C target-cpu=native` took a scratch copy "
-            f"of the step 13 % faster.{scale}"
+            f"{ns(bias)} ({bias / step:.0%}), and the matrix exponential the step does not "
+            f"form {ns(expm)}. Under callgrind (`crates/ndo-urdf/examples/panda_step`, "
+            "instructions per step, which the machine's load cannot change) the step is "
+            "16.4 k instructions, down from 17.8 k at the previous commit: Y = c·I now "
+            "scales instead of multiplying 7×7 matrices, the Taylor action on the vector is "
+            "planned from a sampled bound on ‖M⁻¹‖₁ (degree 16 instead of 21), and the joint "
+            "angles' sin/cos take 61 instructions instead of glibc's 180. What is left is "
+            "CRBA with the Cholesky factor and M⁻¹ (7.9 k), RNEA (6.2 k) and the Taylor "
+            "series (2.2 k, 16 matrix–vector products): no single part is the gap, so the "
+            "next step is the code of the two recursions themselves (their loops move "
+            "6-vectors through memory rather than registers). Built for this CPU "
+            "(`-C target-cpu=x86-64-v3`, AVX2 and FMA) the example's whole loop (the step "
+            "and making its inputs) is 14.8 k instructions per step instead of 18.6 k, and "
+            f"was 6–21 % faster in wall time (two runs of each).{scale}"
         )
     if pp is None:
         return

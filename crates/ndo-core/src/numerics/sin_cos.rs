@@ -11,10 +11,10 @@
 //! joint turns that far) and for a non-finite x it defers to the platform's
 //! `sin_cos`.
 //!
-//! Every result is within 2 ulp of the correctly rounded value (the tests
-//! compare it with the platform's), at about a fifth of glibc's
-//! instructions: the serial chain evaluates one per revolute joint, twice a
-//! step.
+//! Every result is within 2 ulp of the platform's `sin` and `cos` (the
+//! tests compare them), at about a third of glibc's instructions (61
+//! against 180 under callgrind): the serial chain evaluates one pair per
+//! revolute joint, twice a step.
 
 /// The fast path's limit on |x|: far inside |k| < 2²⁰.
 const LIMIT: f64 = 1e5;
