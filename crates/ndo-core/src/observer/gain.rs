@@ -158,7 +158,10 @@ mod tests {
 
     #[test]
     fn knows_when_it_is_a_scaled_identity() {
-        assert_eq!(Gain::<f64, 3>::scaled_identity(4.0).unwrap().scale(), Some(4.0));
+        assert_eq!(
+            Gain::<f64, 3>::scaled_identity(4.0).unwrap().scale(),
+            Some(4.0)
+        );
         let y = Matrix3::identity() * 2.5;
         let g = Gain::new(y).unwrap();
         assert_eq!(g.scale(), Some(2.5));
