@@ -69,9 +69,9 @@ pub use model::{
 pub use numerics::expm;
 pub use observer::{
     BasicObserver, Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, Design,
-    DesignState, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, LogRow, Method, Observer,
-    ObserverState, PAPER_GAIN, RowError, Sample, StabilityLimit, UnknownMethod, Update,
-    stability_limit,
+    DesignState, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, LogRow, Method, Momentum,
+    MomentumObserver, MomentumSample, MomentumState, Observer, ObserverState, PAPER_GAIN, RowError,
+    Sample, StabilityLimit, UnknownMethod, Update, stability_limit,
 };
 pub use scalar::Scalar;
 pub use two_link::{

@@ -6,6 +6,9 @@
 
 #[path = "common/panda.rs"]
 mod panda;
+#[path = "common/plant.rs"]
+mod plant;
+use plant::rk4;
 
 use std::sync::OnceLock;
 
@@ -62,32 +65,6 @@ fn fd4<const R: usize, const C: usize>(
     e: f64,
 ) -> SMatrix<f64, R, C> {
     (f(-2.0 * e) - f(-e) * 8.0 + f(e) * 8.0 - f(2.0 * e)) / (12.0 * e)
-}
-
-/// One classical Runge–Kutta step of q̈ = M⁻¹ (τ + d − C q̇ − g).
-fn rk4<A: Arm<f64, N>, const N: usize>(
-    arm: &A,
-    q: &SVector<f64, N>,
-    dq: &SVector<f64, N>,
-    tau: &SVector<f64, N>,
-    d: &SVector<f64, N>,
-    h: f64,
-) -> (SVector<f64, N>, SVector<f64, N>) {
-    let acc = |q: &SVector<f64, N>, dq: &SVector<f64, N>| {
-        arm.forward_dynamics(q, dq, tau, d)
-            .expect("M is invertible")
-    };
-    let a1 = acc(q, dq);
-    let (q2, v2) = (q + dq * (h / 2.0), dq + a1 * (h / 2.0));
-    let a2 = acc(&q2, &v2);
-    let (q3, v3) = (q + v2 * (h / 2.0), dq + a2 * (h / 2.0));
-    let a3 = acc(&q3, &v3);
-    let (q4, v4) = (q + v3 * h, dq + a3 * h);
-    let a4 = acc(&q4, &v4);
-    (
-        q + (dq + v2 * 2.0 + v3 * 2.0 + v4) * (h / 6.0),
-        dq + (a1 + a2 * 2.0 + a3 * 2.0 + a4) * (h / 6.0),
-    )
 }
 
 /// The kinetic energy ½ q̇ᵀ M(q) q̇.
@@ -1096,4 +1073,33 @@ fn the_inverse_inertia_norm_bound_holds_away_from_its_sample() {
     assert!(bound <= 1.3 * largest, "bound {bound} far above {largest}");
     let eigen = 7f64.sqrt() / arm.inertia_bounds().lower;
     assert!(bound < eigen, "bound {bound} ≥ √N/λmin = {eigen}");
+}
+
+// ----------------------------------- the momentum observer's model terms
+
+/// The one-pass P = M q̇ and β = g − Cᵀ q̇ agree with M from CRBA, g and
+/// Cᵀ q̇ from their own recursions, on the Panda-like arm and on random
+/// chains with prismatic joints.
+#[test]
+fn momentum_and_drift_in_one_pass_match_their_parts() {
+    fn check<const N: usize>(name: &str, arm: &SerialArm<f64, N>, seed: u64) {
+        let mut rng = Rng(seed);
+        let (mut worst_p, mut worst_b) = (0.0f64, 0.0f64);
+        for _ in 0..300 {
+            let (q, dq, _) = state(arm, &mut rng);
+            let (p, beta) = arm.momentum_and_drift(&q, &dq);
+            let p_ref = arm.inertia(&q) * dq;
+            let beta_ref = Arm::gravity(arm, &q) - arm.coriolis_transpose_torque(&q, &dq);
+            worst_p = worst_p.max(rel(&p, &p_ref));
+            worst_b = worst_b.max(rel(&beta, &beta_ref));
+        }
+        assert!(
+            worst_p <= 1e-13 && worst_b <= 1e-13,
+            "{name}: P {worst_p:.1e}, β {worst_b:.1e}"
+        );
+    }
+    check("panda", &panda::panda::<f64>(), 21);
+    for seed in [3, 4, 5] {
+        check("random", &random_chain::<f64>(seed), seed + 30);
+    }
 }

@@ -5,7 +5,7 @@
 mod panda;
 
 use ndo_core::nalgebra::{SMatrix, SVector};
-use ndo_core::{Arm, ChenObserver, Gain, Scalar, SerialArm};
+use ndo_core::{Arm, ChenObserver, Gain, MomentumObserver, Scalar, SerialArm};
 
 use ndo_alloc_count::allocations_of;
 
@@ -34,7 +34,7 @@ type Method<'a, T> = &'a dyn Fn(&SVector<T, 7>, &SVector<T, 7>) -> T;
 
 fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
     let mut sink = T::zero();
-    let methods: [(&str, Method<T>); 11] = [
+    let methods: [(&str, Method<T>); 12] = [
         ("inertia", &|q, _| arm.inertia(q)[(0, 0)]),
         ("inertia_and_inverse", &|q, _| {
             arm.inertia_and_inverse(q)
@@ -59,6 +59,10 @@ fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
         }),
         ("tip_pose", &|q, _| arm.tip_pose(q).translation()[2]),
         ("inertia_bounds", &|_, _| arm.inertia_bounds().lower),
+        ("momentum_and_drift", &|q, dq| {
+            let (p, beta) = arm.momentum_and_drift(q, dq);
+            p[1] + beta[6]
+        }),
     ];
     for (name, method) in methods {
         let n = allocations_of(|| {
@@ -96,5 +100,26 @@ fn an_observer_on_the_chain_does_not_allocate() {
         }
     });
     assert_eq!(n, 0, "{n} allocations in {CALLS} observer steps");
+    assert!(sink.is_finite());
+}
+
+#[test]
+fn a_momentum_observer_on_the_chain_does_not_allocate() {
+    let arm = panda::panda::<f64>();
+    let mut obs = MomentumObserver::momentum(arm, 100.0, 1e-3).unwrap();
+    let mut sink = 0.0;
+    let n = allocations_of(|| {
+        for k in 0..CALLS {
+            let (q, dq) = state::<f64>(k);
+            // An irregular period every tenth sample.
+            let d = if k % 10 == 9 {
+                obs.step_dt(q, dq, dq, 1.5e-3)
+            } else {
+                obs.step(q, dq, dq)
+            };
+            sink += d.unwrap()[0];
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in {CALLS} momentum-observer steps");
     assert!(sink.is_finite());
 }

@@ -43,6 +43,22 @@ pub trait Arm<T: Scalar, const N: usize> {
     /// observer needs.
     fn coriolis_transpose_torque(&self, q: &SVector<T, N>, dq: &SVector<T, N>) -> SVector<T, N>;
 
+    /// The generalized momentum P = M(q) q̇ and its drift β = g(q) − Cᵀ(q, q̇) q̇,
+    /// so that Ṗ = τ + d − β (docs/theory.md §11): all the momentum observer
+    /// needs of the model. Arms override it to get both in one pass without
+    /// forming M.
+    #[inline]
+    fn momentum_and_drift(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+    ) -> (SVector<T, N>, SVector<T, N>) {
+        (
+            self.inertia(q) * dq,
+            self.gravity(q) - self.coriolis_transpose_torque(q, dq),
+        )
+    }
+
     /// Everything in the model that is not inertial: C(q, q̇) q̇ + g(q), the
     /// paper's G(θ, θ̇) (eq. 1). Arms override it to share work between the
     /// two terms.

@@ -1,6 +1,6 @@
 //! Disturbance observers: the interface they share, the guard every one runs
-//! under, and the designs (Chen's observer, and the basic observer (3) for
-//! reference).
+//! under, and the designs (Chen's observer, the momentum observer, and the
+//! basic observer (3) for reference).
 
 mod basic;
 mod chen;
@@ -12,6 +12,7 @@ mod guarded;
 mod health;
 mod log;
 mod method;
+mod momentum;
 mod stability;
 
 pub use basic::BasicObserver;
@@ -24,4 +25,5 @@ pub use guarded::{Observer, ObserverState};
 pub use health::Health;
 pub use log::{LogRow, RowError};
 pub use method::{Method, UnknownMethod};
+pub use momentum::{Momentum, MomentumObserver, MomentumSample, MomentumState};
 pub use stability::{StabilityLimit, stability_limit};

@@ -339,6 +339,16 @@ impl<T: Scalar, const N: usize> Arm<T, N> for SerialArm<T, N> {
         self.kinetic_energy_gradient(q, dq)
     }
 
+    /// M(q) q̇ and g(q) − Cᵀ(q, q̇) q̇ in one pass of `momentum.rs`.
+    #[inline]
+    fn momentum_and_drift(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+    ) -> (SVector<T, N>, SVector<T, N>) {
+        self.momentum_and_drift_pass(q, dq)
+    }
+
     /// C(q, q̇) q̇ + g(q) in one Newton–Euler pass, with the base
     /// accelerating at −g.
     #[inline]

@@ -67,4 +67,56 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         }
         out
     }
+
+    /// P = M(q) q̇ and β = g(q) − Cᵀ(q, q̇) q̇ in one forward and one backward
+    /// pass, without forming M: with H_i the subtree momentum above and G_i
+    /// the subtree's weight wrench (both about p_i, accumulated like forces),
+    ///
+    /// ```text
+    /// P_i = S_i · H_i + armature_i q̇_i,   (Cᵀ q̇)_i = (v_i × S_i) · H_i,   g_i = S_i · G_i
+    /// ```
+    ///
+    /// (P_i = ∂T/∂q̇_i, and a unit q̇_i moves bodies i … N−1 along S_i).
+    #[inline(always)]
+    pub(super) fn momentum_and_drift_pass(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+    ) -> (SVector<T, N>, SVector<T, N>) {
+        let frames = self.frames(q);
+        let g = *self.gravity();
+        let mut momenta = [Force::zero(); N];
+        let mut weights = [Force::zero(); N];
+        let mut rates = [Motion::zero(); N];
+        let mut v = Motion::zero();
+        let mut previous = frames[0].position;
+        for (i, frame) in frames.iter().enumerate() {
+            let s = self.subspace(i, &frame.axis);
+            v = v.shift(&(frame.position - previous)) + s * dq[i];
+            previous = frame.position;
+            rates[i] = v.cross(&s);
+            let inertia = self.inertias[i].rotated(&frame.rotation);
+            momenta[i] = inertia.apply(&v);
+            weights[i] = Force {
+                angular: g.cross(inertia.first_moment()),
+                linear: g * -inertia.mass(),
+            };
+        }
+        let mut momentum = SVector::zeros();
+        let mut drift = SVector::zeros();
+        let mut subtree = Force::zero();
+        let mut weight = Force::zero();
+        let mut next = frames[N - 1].position;
+        for i in (0..N).rev() {
+            let frame = &frames[i];
+            let r = frame.position - next;
+            next = frame.position;
+            subtree = subtree.shift(&r) + momenta[i];
+            weight = weight.shift(&r) + weights[i];
+            let s = self.subspace(i, &frame.axis);
+            momentum[i] = s.dot(&subtree) + self.armature()[i] * dq[i];
+            drift[i] = s.dot(&weight) - rates[i].dot(&subtree);
+        }
+        (momentum, drift)
+    }
 }
