@@ -295,7 +295,7 @@ def panda_misses(w, pr, pp) -> None:
             f"- **Panda exact step in Rust (≤ 2 µs).** {ns(step)}. For comparison in this run: "
             f"M with its inverse {ns(minv)} ({minv / step:.0%} of the step), the bias "
             f"{ns(bias)} ({bias / step:.0%}), and the matrix exponential the step does not "
-            f"form {ns(expm)}. Under callgrind (`crates/ndo-urdf/examples/panda_step`, "
+            f"form {ns(expm)}. Under callgrind (`crates/ndo-urdf/examples/panda_step.rs`, "
             "instructions per step, which the machine's load cannot change) the step is "
             "16.4 k instructions, down from 17.8 k at the previous commit: Y = c·I now "
             "scales instead of multiplying 7×7 matrices, the Taylor action on the vector is "
