@@ -388,7 +388,11 @@ class Certificate:
 
 @final
 class Observer:
-    """The nonlinear disturbance observer with Y = c [[1, 0], [1, 1]] (eq. 16).
+    """The nonlinear disturbance observer with Y = c [[1, 0], [1, 1]] (eq. 16)
+    on the two-link arm and Y = c·I on other arms, or, with
+    observer="momentum", the momentum observer (p = c M(q) θ̇: every error
+    decays as e^(−ct) at any velocity; exact for a held disturbance, stable
+    at every c·dt; it takes no method, gain or certified_dtheta2_max).
 
     method is the discretization: "foh" (exact with a first-order hold, the
     default, stable for every dt), "zoh" (exact with everything held: stable
@@ -414,9 +418,10 @@ class Observer:
         arm: _Arm,
         c: float | None = None,
         dt: float | None = None,
-        method: _Method = "foh",
+        method: _Method | None = None,
         d0: _Pair | None = None,
         *,
+        observer: Literal["chen", "momentum"] = "chen",
         gain: npt.ArrayLike | None = None,
         dtheta_max: _Pair | None = None,
         u_max: _Pair | None = None,
@@ -438,7 +443,11 @@ class Observer:
         """The number of joints."""
     @property
     def gain(self) -> _Matrix:
-        """The gain matrix Y, shape (N, N)."""
+        """The gain matrix Y, shape (N, N); ParameterError for the momentum
+        observer, which has none."""
+    @property
+    def observer(self) -> Literal["chen", "momentum"]:
+        """Which observer this is."""
     def __copy__(self) -> Observer: ...
     def __deepcopy__(self, memo: object, /) -> Observer: ...
     def __reduce__(self) -> tuple[object, ...]: ...
@@ -481,20 +490,22 @@ class Observer:
         leaves the observer as it was before the call.
         """
     def certificate(self, dtheta2_max: float) -> Certificate:
-        """The guarantee of this gain for |θ̇2| ≤ dtheta2_max."""
+        """The guarantee of this gain for |θ̇2| ≤ dtheta2_max (Chen's
+        observer on the two-link arm)."""
     @property
     def c(self) -> float | None:
         """The gain c; None when the observer was given a whole matrix Y."""
     @property
     def dt(self) -> float: ...
     @property
-    def method(self) -> _Method: ...
+    def method(self) -> _Method | Literal["exact"]:
+        """Chen's discretization, or "exact" for the momentum observer."""
     @property
     def arm(self) -> _Arm: ...
     @property
     def max_stable_dt(self) -> float | None:
         """The method's largest stable sample time at this gain; None for
-        foh and zoh, which are stable for every dt."""
+        foh, zoh and the momentum observer, which are stable for every dt."""
     @property
     def max_error_gain_eigenvalue(self) -> float:
         """Largest |λ(L(θ))| over the arm's configurations, 1/s."""

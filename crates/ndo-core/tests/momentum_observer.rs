@@ -136,11 +136,7 @@ fn a_rejected_sample_leaves_the_observer_as_it_was() {
     assert_eq!(obs.state(), before);
     // The state round-trips through its parts.
     let parts = obs
-        .state_from_parts(
-            before.estimate(),
-            before.design().last_sample(),
-            before.input(),
-        )
+        .state_from_parts(before.estimate(), before.last_sample(), before.input())
         .unwrap();
     assert_eq!(parts, before);
 }

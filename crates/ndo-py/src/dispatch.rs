@@ -3,22 +3,23 @@
 //! The core is generic in the arm type and the number of joints N, fixed at
 //! compile time; Python has one `Observer` class. [`AnyArm`] and
 //! [`AnyObserver`] hold one variant per supported (arm, N): the paper's
-//! two-link arm and serial chains of 1 to [`MAX_JOINTS`] joints.
+//! two-link arm and serial chains of 1 to [`MAX_JOINTS`] joints, and for
+//! observers one per design (Chen's, the momentum observer) on each.
 //! `with_observer!` / `with_arm!`
 //! run the same code on whichever variant a value holds, with N as a
 //! constant, so that every method is written once. The list of joint counts
 //! is written once too, in the `dispatch!` invocation below.
 
-use ndo_core::{ChenObserver, SerialArm, TwoLinkArm};
+use ndo_core::{ChenObserver, MomentumObserver, SerialArm, TwoLinkArm};
 
 use crate::errors::{NdoResult, parameter};
-use crate::observer::ChenSettings;
+use crate::observer::{ChenSettings, ObserverSettings};
 
 /// Generates the enums, their dispatch macros and the constructors from one
 /// list of (variant, joint count). `$d` is a literal `$`, passed in so that
 /// the generated macros can have metavariables of their own.
 macro_rules! dispatch {
-    ($d:tt; $($variant:ident = $n:literal),+ $(,)?) => {
+    ($d:tt; $($variant:ident / $momentum:ident = $n:literal),+ $(,)?) => {
         /// The most joints a Python arm may have.
         pub const MAX_JOINTS: usize = { let mut m = 0; $(if $n > m { m = $n; })+ m };
 
@@ -36,15 +37,21 @@ macro_rules! dispatch {
             )+
         }
 
-        /// Chen's observer on any [`AnyArm`].
+        /// Chen's observer or the momentum observer on any [`AnyArm`].
         #[allow(clippy::large_enum_variant)]
         #[derive(Debug, Clone)]
         pub enum AnyObserver {
-            /// On the two-link arm.
+            /// Chen's, on the two-link arm.
             TwoLink(ChenObserver<f64, TwoLinkArm<f64>, 2>),
             $(
-                #[doc = concat!("On a serial chain of ", stringify!($n), " joints.")]
+                #[doc = concat!("Chen's, on a serial chain of ", stringify!($n), " joints.")]
                 $variant(ChenObserver<f64, SerialArm<f64, $n>, $n>),
+            )+
+            /// The momentum observer, on the two-link arm.
+            MomentumTwoLink(MomentumObserver<f64, TwoLinkArm<f64>, 2>),
+            $(
+                #[doc = concat!("The momentum observer, on a serial chain of ", stringify!($n), " joints.")]
+                $momentum(MomentumObserver<f64, SerialArm<f64, $n>, $n>),
             )+
         }
 
@@ -125,6 +132,16 @@ macro_rules! dispatch {
                             $crate::dispatch::AnyObserver::$variant($d o),
                         ) => $d body,
                     )+
+                    (
+                        $crate::dispatch::AnyArm::TwoLink($d a),
+                        $crate::dispatch::AnyObserver::MomentumTwoLink($d o),
+                    ) => $d body,
+                    $(
+                        (
+                            $crate::dispatch::AnyArm::$variant($d a),
+                            $crate::dispatch::AnyObserver::$momentum($d o),
+                        ) => $d body,
+                    )+
                     ($d a, $d o) => $d otherwise(($d a, $d o)),
                 }
             };
@@ -149,10 +166,45 @@ macro_rules! dispatch {
                             $d body
                         }
                     )+
+                    $crate::dispatch::AnyObserver::MomentumTwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$momentum($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
                 }
             };
         }
         pub(crate) use with_observer;
+
+        /// `with_chen!(value, o, N => body, otherwise)`: as `with_observer!`
+        /// for Chen's observer; `otherwise` for any other design.
+        macro_rules! with_chen {
+            ($d value:expr, $d o:ident, $d n:ident => $d body:expr, $d otherwise:expr) => {
+                match $d value {
+                    $crate::dispatch::AnyObserver::TwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$variant($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                    _ => $d otherwise,
+                }
+            };
+        }
+        pub(crate) use with_chen;
 
         impl AnyObserver {
             /// The arm, as Python sees it.
@@ -160,6 +212,8 @@ macro_rules! dispatch {
                 match self {
                     AnyObserver::TwoLink(o) => AnyArm::TwoLink(*o.arm()),
                     $(AnyObserver::$variant(o) => AnyArm::$variant(o.arm().clone()),)+
+                    AnyObserver::MomentumTwoLink(o) => AnyArm::TwoLink(*o.arm()),
+                    $(AnyObserver::$momentum(o) => AnyArm::$variant(o.arm().clone()),)+
                 }
             }
 
@@ -168,6 +222,14 @@ macro_rules! dispatch {
                 Ok(match arm {
                     AnyArm::TwoLink(a) => AnyObserver::TwoLink(settings.build(a, true)?),
                     $(AnyArm::$variant(a) => AnyObserver::$variant(settings.build(a, false)?),)+
+                })
+            }
+
+            /// The momentum observer on `arm` at rate `c` with `settings`.
+            pub fn momentum(arm: AnyArm, c: f64, settings: &ObserverSettings<'_, '_>) -> NdoResult<Self> {
+                Ok(match arm {
+                    AnyArm::TwoLink(a) => AnyObserver::MomentumTwoLink(settings.momentum(a, c)?),
+                    $(AnyArm::$variant(a) => AnyObserver::$momentum(settings.momentum(a, c)?),)+
                 })
             }
         }
@@ -198,13 +260,13 @@ macro_rules! dispatch {
 }
 
 dispatch!($;
-    Serial1 = 1,
-    Serial2 = 2,
-    Serial3 = 3,
-    Serial4 = 4,
-    Serial5 = 5,
-    Serial6 = 6,
-    Serial7 = 7,
+    Serial1 / MomentumSerial1 = 1,
+    Serial2 / MomentumSerial2 = 2,
+    Serial3 / MomentumSerial3 = 3,
+    Serial4 / MomentumSerial4 = 4,
+    Serial5 / MomentumSerial5 = 5,
+    Serial6 / MomentumSerial6 = 6,
+    Serial7 / MomentumSerial7 = 7,
 );
 
 impl AnyArm {
@@ -218,5 +280,16 @@ impl AnyObserver {
     /// The number of joints.
     pub fn dof(&self) -> usize {
         with_observer!(self, _o, N => N)
+    }
+
+    /// Which observer it is: "chen" or "momentum".
+    pub fn kind(&self) -> &'static str {
+        with_chen!(self, _o, N => "chen", "momentum")
+    }
+
+    /// How it is discretized: Chen's method ("foh", "zoh", "rk4", "euler"),
+    /// or "exact" for the momentum observer (its only form).
+    pub fn method_name(&self) -> &'static str {
+        with_chen!(self, o, N => o.method().name(), "exact")
     }
 }

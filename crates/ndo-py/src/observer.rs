@@ -1,11 +1,12 @@
-//! `ndo.Observer`: Chen's observer on any arm, one class for every joint
-//! count.
+//! `ndo.Observer`: Chen's observer or the momentum observer on any arm, one
+//! class for every design and joint count.
 
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
-    ChenObserver, DEFAULT_SAMPLE_TIME, FaultPolicy, Gain, Guard, Health, LogRow, Method, PAPER_GAIN,
+    ChenObserver, DEFAULT_SAMPLE_TIME, FaultPolicy, Gain, Guard, Health, LogRow, Method,
+    MomentumObserver, PAPER_GAIN,
 };
 use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -17,7 +18,7 @@ use crate::convert::{
     vector,
 };
 use crate::dispatch::AnyObserver;
-use crate::dispatch::{with_arm, with_observer};
+use crate::dispatch::{with_arm, with_chen, with_observer};
 use crate::errors::{NdoResult, in_use, input, parameter};
 use crate::health::PyHealth;
 
@@ -55,6 +56,35 @@ pub fn policy(name: &str) -> PyResult<FaultPolicy> {
     })
 }
 
+/// The observers `Observer(observer=...)` accepts.
+const OBSERVERS: [&str; 2] = ["chen", "momentum"];
+
+/// Checks an observer name, naming the argument on failure.
+fn observer_kind(name: &str) -> PyResult<&'static str> {
+    OBSERVERS
+        .iter()
+        .copied()
+        .find(|k| *k == name)
+        .ok_or_else(|| {
+            let names: Vec<String> = OBSERVERS.iter().map(|k| format!("{k:?}")).collect();
+            parameter(
+                "observer",
+                format!(
+                    "observer = {name:?} is invalid: expected one of {}",
+                    names.join(", ")
+                ),
+            )
+        })
+}
+
+/// Refuses an argument that only Chen's observer takes.
+fn chen_only(name: &'static str, why: &str) -> PyErr {
+    parameter(
+        name,
+        format!("{name} applies to Chen's observer, not the momentum observer: {why}"),
+    )
+}
+
 /// The gain as given: the scalar c (Y = the arm's default shape times c) or
 /// the whole matrix Y.
 #[derive(Debug, Clone)]
@@ -75,10 +105,11 @@ fn gain_of<const N: usize>(spec: &GainSpec, two_link: bool) -> NdoResult<Gain<f6
     })
 }
 
-/// The nonlinear disturbance observer of Chen et al. (2000), on any arm.
+/// The nonlinear disturbance observer of Chen et al. (2000), or the momentum
+/// observer, on any arm.
 ///
-/// Observer(arm, c=None, dt=None, method="foh", d0=None, *, gain=None,
-///          dtheta_max=None, u_max=None, dt_ratio_max=None,
+/// Observer(arm, c=None, dt=None, method=None, d0=None, *, observer="chen",
+///          gain=None, dtheta_max=None, u_max=None, dt_ratio_max=None,
 ///          certified_dtheta2_max=None, saturation=None, on_fault="raise")
 ///
 /// It estimates the disturbance d in M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + d (the
@@ -88,13 +119,19 @@ fn gain_of<const N: usize>(spec: &GainSpec, two_link: bool) -> NdoResult<Gain<f6
 /// the gain Y, p = Y θ̇ and L(θ) = Y J(θ)⁻¹ (eqs. 10, 19), so that the error
 /// e = d − d̂ obeys ė = ḋ − L e (14).
 ///
+/// observer="momentum" takes p = c M(q) θ̇ instead (De Luca's generalized-
+/// momentum residual): then L = c·I on every arm, every error decays as
+/// e^(−ct) at any velocity and any c > 0, and the update (exact for a
+/// disturbance held over each period) is stable at every c·dt. It takes
+/// neither method, gain nor certified_dtheta2_max (docs/theory.md §11).
+///
 /// Arguments:
 ///   arm: the model: a TwoLinkArm (eq. 15) or a SerialArm of n joints.
 ///   c: the gain, 1/s-like (> 0; default 50, the paper's simulation). For
 ///      the two-link arm Y = c [[1, 0], [1, 1]] (eq. 16); for other arms
 ///      Y = c·I. The paper's real arm, with a noisy tachometer, ran at c = 1.
 ///   dt: the nominal sample time, s (> 0; default 0.001).
-///   method: the discretization. "foh" (default): exact with a first-order
+///   method: Chen's discretization. "foh" (default): exact with a first-order
 ///      hold, stable for every dt. "zoh": exact with everything held, stable
 ///      but biased by about (dt/2) Y θ̈. "rk4" and "euler": explicit, refused
 ///      with UnstableMethodError where they would diverge.
@@ -175,15 +212,17 @@ impl PyObserver {
     #[new]
     #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (
-        arm, c=None, dt=None, method="foh", d0=None, *, gain=None, dtheta_max=None, u_max=None,
-        dt_ratio_max=None, certified_dtheta2_max=None, saturation=None, on_fault="raise"
+        arm, c=None, dt=None, method=None, d0=None, *, observer="chen", gain=None,
+        dtheta_max=None, u_max=None, dt_ratio_max=None, certified_dtheta2_max=None,
+        saturation=None, on_fault="raise"
     ))]
     fn new(
         arm: &Bound<'_, PyAny>,
         c: Option<f64>,
         dt: Option<f64>,
-        method: &str,
+        method: Option<&str>,
         d0: Option<&Bound<'_, PyAny>>,
+        observer: &str,
         gain: Option<&Bound<'_, PyAny>>,
         dtheta_max: Option<&Bound<'_, PyAny>>,
         u_max: Option<&Bound<'_, PyAny>>,
@@ -192,11 +231,44 @@ impl PyObserver {
         saturation: Option<&Bound<'_, PyAny>>,
         on_fault: &str,
     ) -> NdoResult<Self> {
-        let m = self::method(method)?;
+        let kind = observer_kind(observer)?;
         let policy = policy(on_fault)?;
         let dt = dt.unwrap_or(DEFAULT_SAMPLE_TIME);
         let arm_object = arm.clone().unbind();
         let arm = arm_argument(arm)?;
+        let common = ObserverSettings {
+            dt,
+            d0,
+            dtheta_max,
+            u_max,
+            dt_ratio_max,
+            saturation,
+            policy,
+        };
+        if kind == "momentum" {
+            let gain = gain.filter(|g| !g.is_none());
+            if gain.is_some() {
+                return Err(chen_only("gain", "its p is c M(q) θ̇, so pass c").into());
+            }
+            if let Some(m) = method {
+                return Err(chen_only(
+                    "method",
+                    &format!("method = {m:?}, but its one update is exact for every dt"),
+                )
+                .into());
+            }
+            if certified_dtheta2_max.is_some() {
+                return Err(chen_only(
+                    "certified_dtheta2_max",
+                    "its error decays as e^(−ct) at every velocity",
+                )
+                .into());
+            }
+            let c = c.unwrap_or(PAPER_GAIN);
+            let inner = AnyObserver::momentum(arm, c, &common)?;
+            return Ok(Self::from_inner(inner, GainSpec::Scale(c), arm_object));
+        }
+        let m = self::method(method.unwrap_or("foh"))?;
         let spec = match (c, gain.filter(|g| !g.is_none())) {
             (Some(_), Some(_)) => {
                 return Err(parameter(
@@ -221,15 +293,9 @@ impl PyObserver {
         };
         let settings = ChenSettings {
             gain: &spec,
-            dt,
             method: m,
-            d0,
-            dtheta_max,
-            u_max,
-            dt_ratio_max,
             certified_dtheta2_max,
-            saturation,
-            policy,
+            common,
         };
         let inner = AnyObserver::chen(arm, &settings)?;
         Ok(Self::from_inner(inner, spec, arm_object))
@@ -279,16 +345,17 @@ impl PyObserver {
         let this = slf.get();
         let inner = this.snapshot()?;
         let kwargs = PyDict::new(py);
+        kwargs.set_item("observer", inner.kind())?;
+        let method = with_chen!(&inner, o, N => Some(o.method().name()), None);
         let (args, pickled): (Bound<'py, PyTuple>, ObserverPickle) = with_observer!(&inner, o, N => {
             let g = o.guard();
             let list = |v: Option<SVector<f64, N>>| v.map(|v| v.as_slice().to_vec());
             kwargs.set_item("dtheta_max", list(g.dtheta_max))?;
             kwargs.set_item("u_max", list(g.u_max))?;
             kwargs.set_item("dt_ratio_max", g.dt_ratio_max)?;
-            kwargs.set_item(
-                "certified_dtheta2_max",
-                g.certified_dtheta_max.map(|v| v[N - 1]),
-            )?;
+            if let Some(v) = g.certified_dtheta_max {
+                kwargs.set_item("certified_dtheta2_max", v[N - 1])?;
+            }
             kwargs.set_item("saturation", list(g.saturation))?;
             kwargs.set_item("on_fault", g.policy.name())?;
             let c = match &this.gain {
@@ -305,7 +372,7 @@ impl PyObserver {
                     this.arm.bind(py).clone(),
                     c.into_pyobject(py)?.into_any(),
                     o.sample_time().into_pyobject(py)?.into_any(),
-                    o.method().name().into_pyobject(py)?.into_any(),
+                    method.into_pyobject(py)?.into_any(),
                     o.initial_estimate().as_slice().to_vec().into_pyobject(py)?.into_any(),
                 ],
             )?;
@@ -513,8 +580,15 @@ impl PyObserver {
     /// The paper's guarantee (eqs. 17, 23–29) for this observer's gain while
     /// |θ̇2| ≤ dtheta2_max (rad/s); as ndo.certificate(arm, c, dtheta2_max).
     fn certificate(&self, dtheta2_max: f64) -> NdoResult<crate::certificate::PyCertificate> {
-        let arm = self.lock()?.arm();
-        match (arm, &self.gain) {
+        let inner = self.snapshot()?;
+        if inner.kind() != "chen" {
+            return Err(chen_only(
+                "certificate",
+                "its error decays as e^(−ct) at every velocity, with nothing to certify",
+            )
+            .into());
+        }
+        match (inner.arm(), &self.gain) {
             (crate::dispatch::AnyArm::TwoLink(a), GainSpec::Scale(c)) => {
                 Ok(ndo_core::Certificate::new(&a, *c, dtheta2_max)?.into())
             }
@@ -537,10 +611,20 @@ impl PyObserver {
         }
     }
 
-    /// The gain matrix Y, shape (N, N).
+    /// The gain matrix Y, shape (N, N) (Chen's observer only: the momentum
+    /// observer's p = c M(q) θ̇ has no constant Y).
     #[getter]
     fn gain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(with_observer!(&*self.lock()?, o, N => matrix(py, o.gain().matrix())))
+        with_chen!(&*self.lock()?, o, N => Ok(matrix(py, o.gain().matrix())), Err(chen_only(
+            "gain",
+            "its p is c M(q) θ̇, so L = c·I (see .c)",
+        )))
+    }
+
+    /// Which observer this is: "chen" or "momentum".
+    #[getter]
+    fn observer(&self) -> PyResult<&'static str> {
+        Ok(self.lock()?.kind())
     }
 
     /// The nominal sample time, s.
@@ -549,10 +633,11 @@ impl PyObserver {
         Ok(with_observer!(&*self.lock()?, o, N => o.sample_time()))
     }
 
-    /// The discretization: "foh", "zoh", "rk4" or "euler".
+    /// The discretization: "foh", "zoh", "rk4" or "euler" for Chen's
+    /// observer, "exact" for the momentum observer (its only form).
     #[getter]
     fn method(&self) -> PyResult<&'static str> {
-        Ok(with_observer!(&*self.lock()?, o, N => o.method().name()))
+        Ok(self.lock()?.method_name())
     }
 
     /// The arm model.
@@ -562,10 +647,10 @@ impl PyObserver {
     }
 
     /// The method's largest stable sample time at this gain, s; None for foh
-    /// and zoh, which are stable for every dt.
+    /// and zoh and for the momentum observer, which are stable for every dt.
     #[getter]
     fn max_stable_dt(&self) -> PyResult<Option<f64>> {
-        Ok(with_observer!(&*self.lock()?, o, N => o.max_stable_sample_time()))
+        Ok(with_chen!(&*self.lock()?, o, N => o.max_stable_sample_time(), None))
     }
 
     /// Largest |λ(L(θ))| over the arm's configurations, 1/s: the observer's
@@ -583,11 +668,16 @@ impl PyObserver {
             GainSpec::Scale(c) => format!("c={}", py_repr(py, *c)),
             GainSpec::Matrix(_) => "gain=...".to_owned(),
         };
-        Ok(with_observer!(&inner, o, N => format!(
-            "Observer(arm={arm}, {gain}, dt={}, method={})",
-            py_repr(py, o.sample_time()),
-            py_repr(py, o.method().name())
-        )))
+        let dt = with_observer!(&inner, o, N => py_repr(py, o.sample_time()));
+        Ok(with_chen!(
+            &inner,
+            o,
+            N => format!(
+                "Observer(arm={arm}, {gain}, dt={dt}, method={})",
+                py_repr(py, o.method().name())
+            ),
+            format!("Observer(arm={arm}, {gain}, dt={dt}, observer='momentum')")
+        ))
     }
 }
 
@@ -616,19 +706,75 @@ impl PyObserver {
     }
 }
 
-/// What a Python caller gave for an observer, to be converted for its
-/// arm's joint count.
-pub struct ChenSettings<'a, 'py> {
-    pub gain: &'a GainSpec,
+/// What every observer takes besides its gain: the sample time, the
+/// initial estimate and the guard.
+pub struct ObserverSettings<'a, 'py> {
     pub dt: f64,
-    pub method: Method,
     pub d0: Option<&'a Bound<'py, PyAny>>,
     pub dtheta_max: Option<&'a Bound<'py, PyAny>>,
     pub u_max: Option<&'a Bound<'py, PyAny>>,
     pub dt_ratio_max: Option<f64>,
-    pub certified_dtheta2_max: Option<f64>,
     pub saturation: Option<&'a Bound<'py, PyAny>>,
     pub policy: FaultPolicy,
+}
+
+impl ObserverSettings<'_, '_> {
+    /// No initial estimate, no guard limits, faults raised.
+    pub fn plain(dt: f64) -> Self {
+        Self {
+            dt,
+            d0: None,
+            dtheta_max: None,
+            u_max: None,
+            dt_ratio_max: None,
+            saturation: None,
+            policy: FaultPolicy::default(),
+        }
+    }
+
+    /// The guard, with Chen's two-link certificate bound if given.
+    fn guard<const N: usize>(
+        &self,
+        certified_dtheta2_max: Option<f64>,
+    ) -> NdoResult<Guard<f64, N>> {
+        Ok(Guard {
+            dtheta_max: optional_vector::<N>(self.dtheta_max, "dtheta_max")?,
+            u_max: optional_vector::<N>(self.u_max, "u_max")?,
+            dt_ratio_max: self.dt_ratio_max,
+            certified_dtheta_max: certified_dtheta2_max.map(|w| {
+                let mut v = SVector::<f64, N>::repeat(f64::INFINITY);
+                v[N - 1] = w;
+                v
+            }),
+            saturation: optional_vector::<N>(self.saturation, "saturation")?,
+            policy: self.policy,
+        })
+    }
+
+    fn initial_estimate<const N: usize>(&self) -> NdoResult<SVector<f64, N>> {
+        Ok(optional_vector::<N>(self.d0, "d0")?.unwrap_or_else(SVector::zeros))
+    }
+
+    /// The momentum observer on `arm` at rate `c`.
+    pub fn momentum<A: ndo_core::Arm<f64, N>, const N: usize>(
+        &self,
+        arm: A,
+        c: f64,
+    ) -> NdoResult<MomentumObserver<f64, A, N>> {
+        let guard = self.guard::<N>(None)?;
+        Ok(MomentumObserver::momentum(arm, c, self.dt)?
+            .with_initial_estimate(self.initial_estimate::<N>()?)?
+            .with_guard(guard)?)
+    }
+}
+
+/// What Chen's observer takes: its gain and method, the two-link
+/// certificate's velocity bound, and the rest.
+pub struct ChenSettings<'a, 'py> {
+    pub gain: &'a GainSpec,
+    pub method: Method,
+    pub certified_dtheta2_max: Option<f64>,
+    pub common: ObserverSettings<'a, 'py>,
 }
 
 impl<'a> ChenSettings<'a, '_> {
@@ -637,15 +783,9 @@ impl<'a> ChenSettings<'a, '_> {
     pub fn plain(gain: &'a GainSpec, dt: f64, method: Method) -> Self {
         Self {
             gain,
-            dt,
             method,
-            d0: None,
-            dtheta_max: None,
-            u_max: None,
-            dt_ratio_max: None,
             certified_dtheta2_max: None,
-            saturation: None,
-            policy: FaultPolicy::default(),
+            common: ObserverSettings::plain(dt),
         }
     }
 
@@ -656,18 +796,7 @@ impl<'a> ChenSettings<'a, '_> {
         arm: A,
         two_link: bool,
     ) -> NdoResult<ChenObserver<f64, A, N>> {
-        let guard = Guard {
-            dtheta_max: optional_vector::<N>(self.dtheta_max, "dtheta_max")?,
-            u_max: optional_vector::<N>(self.u_max, "u_max")?,
-            dt_ratio_max: self.dt_ratio_max,
-            certified_dtheta_max: self.certified_dtheta2_max.map(|w| {
-                let mut v = SVector::<f64, N>::repeat(f64::INFINITY);
-                v[N - 1] = w;
-                v
-            }),
-            saturation: optional_vector::<N>(self.saturation, "saturation")?,
-            policy: self.policy,
-        };
+        let guard = self.common.guard::<N>(self.certified_dtheta2_max)?;
         if !two_link && self.certified_dtheta2_max.is_some() {
             return Err(parameter(
                 "certified_dtheta2_max",
@@ -677,10 +806,9 @@ impl<'a> ChenSettings<'a, '_> {
             )
             .into());
         }
-        let d0 = optional_vector::<N>(self.d0, "d0")?.unwrap_or_else(SVector::zeros);
         let y = gain_of::<N>(self.gain, two_link)?;
-        Ok(ChenObserver::new(arm, y, self.dt, self.method)?
-            .with_initial_estimate(d0)?
+        Ok(ChenObserver::new(arm, y, self.common.dt, self.method)?
+            .with_initial_estimate(self.common.initial_estimate::<N>()?)?
             .with_guard(guard)?)
     }
 }

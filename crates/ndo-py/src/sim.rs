@@ -2,7 +2,7 @@
 
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
-    Arm, ChenObserver, DEFAULT_SAMPLE_TIME, InertiaBounds, LowPassSpec, PAPER_GAIN, TwoLinkArm,
+    Arm, DEFAULT_SAMPLE_TIME, Design, InertiaBounds, LowPassSpec, Observer, PAPER_GAIN, TwoLinkArm,
 };
 use ndo_sim::{
     ArmState, ClosedLoop, ComputedTorque, LoadStep, Reference, SimConfig, SimRecord, Waveform,
@@ -391,8 +391,9 @@ pub fn simulate(
     }
     // The same arm for plant and model runs on the concrete arm type, as
     // fast as the core; a plant of another type goes through [`Plant`].
-    with_same_arm!(plant, observer, p, o => args.run(py, p, o), |(p, o): (AnyArm, AnyObserver)| {
-        with_observer!(o, o, N => args.run(py, Plant::<N>(p), o))
+    let method_name = observer.method_name();
+    with_same_arm!(plant, observer, p, o => args.run(py, p, o, method_name), |(p, o): (AnyArm, AnyObserver)| {
+        with_observer!(o, o, N => args.run(py, Plant::<N>(p), o, method_name))
     })
 }
 
@@ -497,15 +498,17 @@ struct Settings<'a, 'py> {
 }
 
 impl Settings<'_, '_> {
-    fn run<P, X, const N: usize>(
+    fn run<P, D, const N: usize>(
         self,
         py: Python<'_>,
         plant: P,
-        observer: ChenObserver<f64, X, N>,
+        observer: Observer<f64, D, N>,
+        method_name: &'static str,
     ) -> NdoResult<PySimResult>
     where
         P: Arm<f64, N> + Send,
-        X: Arm<f64, N> + Send,
+        D: Design<f64, N> + Send,
+        D::State: Send,
     {
         let reference = match self.reference.filter(|r| !r.is_none()) {
             None => default_reference::<N>()?,
@@ -558,7 +561,6 @@ impl Settings<'_, '_> {
         };
         let friction = friction_model::<N>(self.friction)?;
         let sample_time = observer.sample_time();
-        let method_name = observer.method().name();
         let noise = PyTuple::new(py, config.velocity_noise.iter())?.unbind();
         let mut sim = ClosedLoop::new(plant, friction, observer, config)?;
         if sim.sample_count() > MAX_RECORDED_SAMPLES {

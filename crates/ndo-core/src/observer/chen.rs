@@ -28,13 +28,6 @@ pub struct ChenState<T: Scalar, const N: usize> {
     last: Option<ChenSample<T, N>>,
 }
 
-impl<T: Scalar, const N: usize> ChenState<T, N> {
-    /// The last sample (θ, θ̇), if any.
-    pub fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
-        self.last.map(|s| (s.theta, s.dtheta))
-    }
-}
-
 impl<T: Scalar, const N: usize> DesignState<T, N> for ChenState<T, N> {
     #[inline]
     fn estimate(&self) -> SVector<T, N> {
@@ -54,6 +47,10 @@ impl<T: Scalar, const N: usize> DesignState<T, N> for ChenState<T, N> {
     #[inline]
     fn forget_sample(self) -> Self {
         Self { last: None, ..self }
+    }
+
+    fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        self.last.map(|s| (s.theta, s.dtheta))
     }
 }
 
@@ -484,12 +481,5 @@ impl<T: Scalar, A: Arm<T, 2>> Observer<T, Chen<T, A, 2>, 2> {
     /// [`Chen::new`].
     pub fn paper(arm: A, c: T, h: T, method: Method) -> Result<Self, Error> {
         Self::new(arm, Gain::paper(c)?, h, method)
-    }
-}
-
-impl<T: Scalar, const N: usize> ObserverState<ChenState<T, N>, T, N> {
-    /// The last sample (θ, θ̇) seen, if any step has been taken.
-    pub fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
-        self.design().last_sample()
     }
 }

@@ -24,6 +24,11 @@ pub trait DesignState<T: Scalar, const N: usize>: Copy + PartialEq + Debug {
     /// The same estimate with the previous sample forgotten: the next step
     /// starts over from it (what a held, rejected sample leads to).
     fn forget_sample(self) -> Self;
+
+    /// The previous sample (θ, θ̇), if one is held: with the estimate and
+    /// the held input, all a checkpoint needs (the design recomputes the
+    /// model terms it keeps of it).
+    fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)>;
 }
 
 /// One sample as a design sees it: θ_k and θ̇_k at t_k, and the input that

@@ -38,6 +38,12 @@ impl<S: DesignState<T, N>, T: Scalar, const N: usize> ObserverState<S, T, N> {
         &self.design
     }
 
+    /// The last sample (θ, θ̇) seen, if any step has been taken since the
+    /// observer started or was reset.
+    pub fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        self.design.last_sample()
+    }
+
     /// The input applied from the last sample on, if known: set by
     /// [`Observer::run_log`] (the last row's u), unknown after a single
     /// [`Observer::step`], which is given the input *before* its sample.

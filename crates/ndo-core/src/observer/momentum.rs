@@ -27,13 +27,6 @@ pub struct MomentumState<T: Scalar, const N: usize> {
     last: Option<MomentumSample<T, N>>,
 }
 
-impl<T: Scalar, const N: usize> MomentumState<T, N> {
-    /// The last sample (θ, θ̇), if any.
-    pub fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
-        self.last.map(|s| (s.theta, s.dtheta))
-    }
-}
-
 impl<T: Scalar, const N: usize> DesignState<T, N> for MomentumState<T, N> {
     #[inline]
     fn estimate(&self) -> SVector<T, N> {
@@ -53,6 +46,10 @@ impl<T: Scalar, const N: usize> DesignState<T, N> for MomentumState<T, N> {
     #[inline]
     fn forget_sample(self) -> Self {
         Self { last: None, ..self }
+    }
+
+    fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
+        self.last.map(|s| (s.theta, s.dtheta))
     }
 }
 
@@ -218,7 +215,7 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, Momentum<T, A, N>, N> 
     }
 
     /// A state from its parts, as [`ObserverState::estimate`],
-    /// [`MomentumState::last_sample`] and [`ObserverState::input`] give
+    /// [`ObserverState::last_sample`] and [`ObserverState::input`] give
     /// them (for serialization); P and β at the last sample are recomputed.
     ///
     /// # Errors
