@@ -36,6 +36,7 @@ from reference_impls import (  # noqa: E402
     NumpyObserver,
     PinocchioChen,
     PinocchioMomentum,
+    PinocchioMomentumExact,
     PythonObserver,
     full_crba,
 )
@@ -383,6 +384,19 @@ def bench_panda() -> dict:
         a, b, c = states[next(it) % PANDA_STATES]
         momentum.step(a, b, c)
 
+    # ndo's momentum observer, and the same computation with Pinocchio.
+    mom = ndo.Observer(arm, c=PANDA_C, dt=H, observer="momentum")
+
+    def step_ndo_momentum():
+        a, b, c = tuples[next(it) % PANDA_STATES]
+        mom.step(a, b, c)
+
+    exact = PinocchioMomentumExact(model, PANDA_C, H)
+
+    def step_momentum_exact():
+        a, b, c = states[next(it) % PANDA_STATES]
+        exact.step(a, b, c)
+
     # Each call sees a new state; the observers see consecutive ones (the
     # motion is periodic, so wrapping around keeps it smooth).
     out.update(
@@ -398,12 +412,17 @@ def bench_panda() -> dict:
                 "ndo_numpy": (step_array, 4_000),
                 "pinocchio_scipy_chen": (step_pinocchio_scipy, 400),
                 "pinocchio_numpy_momentum": (step_momentum, 1_000),
+                "ndo_momentum_tuple": (step_ndo_momentum, 10_000),
+                "pinocchio_numpy_momentum_exact": (step_momentum_exact, 1_000),
             },
             repeats=21,
         )
     )
     out["ratio_pinocchio_scipy_to_ndo_tuple"] = ratio(out["pinocchio_scipy_chen"], out["ndo_tuple"])
     out["ratio_pinocchio_scipy_to_ndo_numpy"] = ratio(out["pinocchio_scipy_chen"], out["ndo_numpy"])
+    out["ratio_pinocchio_momentum_to_ndo_momentum"] = ratio(
+        out["pinocchio_numpy_momentum_exact"], out["ndo_momentum_tuple"]
+    )
     out["ratio_pin_crba_to_ndo_inertia"] = ratio(out["pin_crba"], out["ndo_inertia"])
     out["ratio_pin_nle_to_ndo_bias"] = ratio(out["pin_nonlinear_effects"], out["ndo_bias"])
 

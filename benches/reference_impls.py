@@ -217,3 +217,38 @@ class PinocchioMomentum:
         self.integral += self.h * (u + ct_dq - g + self.r)
         self.r = self.k * (p - self.p0 - self.integral)
         return self.r.copy()
+
+
+class PinocchioMomentumExact:
+    """ndo's momentum observer (docs/theory.md §11) in NumPy with Pinocchio's M, C
+    and g: P = M q̇ and β = g − Cᵀ q̇ at each sample, then
+    D_k = P_k − P_{k−1} − h u_{k−1} + (h/2)(β_k + β_{k−1}) and
+    d̂_k = e^(−ch) d̂_{k−1} + (1 − e^(−ch)) D_k / h. The same computation as
+    ndo's, checked against it (tests/test_reference_impls.py)."""
+
+    def __init__(self, model, c: float, h: float):
+        import pinocchio as pin
+
+        self.pin = pin
+        self.model, self.data = model, model.createData()
+        self.inertia = full_crba(pin, model, self.data)
+        self.c, self.h = c, h
+        self.d = np.zeros(model.nv)
+        self.last = None
+
+    def terms(self, q, dq):
+        pin, model, data = self.pin, self.model, self.data
+        p = self.inertia(q) @ dq
+        ct_dq = pin.computeCoriolisMatrix(model, data, q, dq).T @ dq
+        return p, pin.computeGeneralizedGravity(model, data, q) - ct_dq
+
+    def step(self, q, dq, u, h=None):
+        h = self.h if h is None else h
+        q, dq, u = np.asarray(q, float), np.asarray(dq, float), np.asarray(u, float)
+        p, beta = self.terms(q, dq)
+        if self.last is not None:
+            p0, beta0 = self.last
+            brought_in = p - p0 - h * u + 0.5 * h * (beta + beta0)
+            self.d = math.exp(-self.c * h) * self.d - math.expm1(-self.c * h) * brought_in / h
+        self.last = (p, beta)
+        return self.d.copy()

@@ -107,8 +107,8 @@ def status(ok: bool) -> str:
 def panda_criterion() -> dict[str, dict[str, float]] | None:
     """The Panda's criterion figures (crates/ndo-urdf/benches/panda.rs), or
     None if that benchmark did not run (no URDF)."""
-    names = ["inertia", "bias", "inertia_and_inverse", "expm"]
-    names += [f"observer_step/{m}" for m in PANDA_METHODS]
+    names = ["inertia", "bias", "inertia_and_inverse", "expm", "momentum_and_drift"]
+    names += [f"observer_step/{m}" for m in (*PANDA_METHODS, "momentum")]
     try:
         return {n: criterion(f"panda_f64/{n}") for n in names}
     except FileNotFoundError:
@@ -135,6 +135,12 @@ def panda_targets(w, pr, pp) -> None:
         w(
             f"| Panda: exact Chen step (foh, f64, 7×7 exponential) in Rust ≤ 2 µs | "
             f"{ci(step)}{over} | {status(step['median'] <= 2e3)} |"
+        )
+    if pr is not None:
+        mom = pr["observer_step/momentum"]
+        w(
+            f"| Panda: momentum-observer step in Rust ≤ 400 ns (issue 12) | {ci(mom)} | "
+            f"{status(mom['median'] <= 400)} |"
         )
     if pp is None:
         w("| Panda: `Observer.step` ≥ 20× faster than Pinocchio + SciPy | not measured | |")
@@ -187,6 +193,12 @@ def panda_section(w, pr, pp) -> None:
             ("whole observer step, zoh (exact, M at the last sample)", "observer_step/zoh", None),
             ("whole observer step, rk4 (stable here at c = 50)", "observer_step/rk4", None),
             ("whole observer step, euler", "observer_step/euler", None),
+            (
+                "M q̇ and g − Cᵀ q̇ in one pass (`Arm::momentum_and_drift`)",
+                "momentum_and_drift",
+                None,
+            ),
+            ("whole momentum-observer step (exact for a held d)", "observer_step/momentum", None),
         ]
         for label, key, issue in rows:
             ref = ns(ISSUE[issue]) if issue else ""
@@ -226,6 +238,11 @@ def panda_section(w, pr, pp) -> None:
             "momentum-observer step with Pinocchio + NumPy (`PinocchioMomentum`)",
             "pinocchio_numpy_momentum",
         ),
+        ('**ndo `Observer(observer="momentum").step`, tuples**', "ndo_momentum_tuple"),
+        (
+            "the same momentum step with Pinocchio + NumPy (`PinocchioMomentumExact`)",
+            "pinocchio_numpy_momentum_exact",
+        ),
         ("(benchmark loop alone)", "loop_overhead"),
     ]
     for label, key in rows:
@@ -250,6 +267,11 @@ def panda_section(w, pr, pp) -> None:
     w(
         f"| Pinocchio + SciPy Chen step / ndo `Observer.step`, numpy | {rn['median']:.1f} "
         f"({rn['q1']:.1f} – {rn['q3']:.1f}) |"
+    )
+    pm = pp["ratio_pinocchio_momentum_to_ndo_momentum"]
+    w(
+        f"| Pinocchio + NumPy momentum step / ndo momentum `Observer.step`, tuples | "
+        f"{pm['median']:.1f} ({pm['q1']:.1f} – {pm['q3']:.1f}) |"
     )
     if pr is not None:
         w(
@@ -308,6 +330,16 @@ def panda_misses(w, pr, pp) -> None:
             "(`-C target-cpu=x86-64-v3`, AVX2 and FMA) the example's whole loop (the step "
             "and making its inputs) is 14.8 k instructions per step instead of 18.6 k, and "
             f"was 6–21 % faster in wall time (two runs of each).{scale}"
+        )
+    mom, one_pass = pr["observer_step/momentum"]["median"], pr["momentum_and_drift"]["median"]
+    if mom > 400:
+        w(
+            f"- **Panda momentum-observer step (≤ 400 ns, issue 12).** {ns(mom)}, of which the "
+            f"one pass for M q̇ and g − Cᵀ q̇ is {ns(one_pass)} ({one_pass / mom:.0%}); the "
+            "update itself is a few vector operations. That pass is one forward and one "
+            f"backward recursion, like the bias by RNEA ({ns(bias)} here), so it needs the "
+            "same work on the recursions as the Chen step above (seven sin/cos pairs, the "
+            "frames, and the bodies' inertias rotated into base axes)."
         )
     if pp is None:
         return

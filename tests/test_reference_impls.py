@@ -11,7 +11,7 @@ import pytest
 import ndo
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "benches"))
-from reference_impls import NumpyObserver, PinocchioChen, PythonObserver
+from reference_impls import NumpyObserver, PinocchioChen, PinocchioMomentumExact, PythonObserver
 
 
 @pytest.mark.parametrize("impl", [NumpyObserver, PythonObserver])
@@ -90,3 +90,42 @@ def test_the_n_joint_step_at_irregular_periods_matches_pinocchio_and_scipy():
     theirs = np.array(theirs)
     gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
     assert gap <= 1e-12, gap
+
+
+def test_the_momentum_observer_matches_pinocchio():
+    """ndo's one-pass M q̇ and g − Cᵀ q̇ and its update, against the same observer
+    written with Pinocchio's crba, computeCoriolisMatrix and computeGeneralizedGravity,
+    on the Panda with armature, at nominal and irregular periods."""
+    import pinocchio as pin
+
+    from robot_models import PANDA, pinocchio_model, robot_data_file
+
+    path = robot_data_file(PANDA)
+    model = pinocchio_model(path, ["panda_finger_joint1", "panda_finger_joint2"])
+    arm = ndo.SerialArm.from_urdf(path, tip="panda_hand", armature=[0.1] * 7)
+    model.armature = np.full(7, 0.1)
+    rng = np.random.default_rng(5)
+    n = 1500
+    w = np.linspace(1.0, 2.5, 7)
+    for c, dt in (
+        (5.0, None),
+        (50.0, None),
+        (2000.0, None),
+        (50.0, rng.uniform(0.5, 1.5, n) * 1e-3),
+    ):
+        periods = np.full(n, 1e-3) if dt is None else dt
+        t = np.cumsum(periods)[:, None]
+        theta = pin.neutral(model) + 0.6 * np.sin(w * t)
+        dtheta = 0.6 * w * np.cos(w * t)
+        u = 2.0 * np.sin(3.0 * t + np.arange(7))
+        obs = ndo.Observer(arm, c=c, dt=1e-3, observer="momentum")
+        ours = obs.run(theta, dtheta, u, dt=dt)
+        ref = PinocchioMomentumExact(model, c, 1e-3)
+        theirs = np.array(
+            [
+                ref.step(theta[k], dtheta[k], u[k - 1] if k else np.zeros(7), periods[k])
+                for k in range(n)
+            ]
+        )
+        gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
+        assert gap <= 1e-12, (c, dt is not None, gap)

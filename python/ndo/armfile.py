@@ -38,8 +38,9 @@ g2 = 0.0         # optional
 # effort = 80.0                 # N·m or N
 
 [observer]       # optional; the flags of the same names override it
+observer = "chen"       # or "momentum": p = c M(q) dtheta, exp(-c t) at any velocity
 c = 50.0
-method = "foh"
+method = "foh"          # Chen's discretization (the momentum observer takes none)
 u_max = [10.0, 5.0]     # the guard, off by default: |u_i| beyond it is rejected
 dtheta_max = 20.0       # one number for every joint, or a list of one per joint; inf: no limit
 dt_ratio_max = 3.0      # a step more than 3 times away from the nominal h is rejected
@@ -88,6 +89,7 @@ LINK_KEYS = {
 }
 ARM_TABLES = ("arm", "links", "serial")
 OBSERVER_KEYS = {
+    "observer": False,
     "c": False,
     "method": False,
     "dtheta_max": False,
@@ -96,6 +98,7 @@ OBSERVER_KEYS = {
     "on_fault": False,
 }
 METHODS = tuple(ndo.METHODS)
+OBSERVERS = ("chen", "momentum")
 ON_FAULT = tuple(ndo.FAULT_POLICIES)
 PER_JOINT = ("dtheta_max", "u_max")
 BOM = "\ufeff"
@@ -114,7 +117,7 @@ class KeyValue:
 class ArmFile:
     """What an ARM.toml holds: the arm (a TwoLinkArm from [arm] or [links], a
     SerialArm from [serial]), and the [observer] settings it gives
-    (by key: c, method, dtheta_max, u_max, dt_ratio_max, on_fault)."""
+    (by key: observer, c, method, dtheta_max, u_max, dt_ratio_max, on_fault)."""
 
     path: str
     arm: ndo.Arm
@@ -600,7 +603,7 @@ def load(path: str) -> ArmFile:
         elif key in ("c", "dt_ratio_max"):
             parsed = _number(path, loc, "observer", key, entry.value)
         else:
-            choices = METHODS if key == "method" else ON_FAULT
+            choices = {"method": METHODS, "observer": OBSERVERS}.get(key, ON_FAULT)
             parsed = entry.value
             if parsed not in choices:
                 raise FileError(

@@ -467,6 +467,12 @@ def _simulate(args: argparse.Namespace) -> int:
         # The flags override the file's [observer] c and method, as for ndo
         # estimate (its guard keys are for logs; a simulation has no faults).
         settings = ObserverSettings.resolve(args, spec)
+        if not settings.is_chen:
+            raise OptionError(
+                f"{settings.observer.origin}: observer {settings.observer.value!r}: ndo simulate "
+                "runs Chen's observer; the momentum observer runs on logs (ndo estimate) and "
+                "in Python (ndo.simulate(observer=ndo.Observer(..., observer='momentum')))"
+            )
         c, method = settings.c.value, settings.method.value
     n = joint_count(arm)
     amplitude = _per_joint_option(
@@ -630,8 +636,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("log", metavar="LOG.csv", help="the log; - reads stdin")
     _arm_options(p, required=True, arm_help="the arm model ([arm], [links] or [serial])")
+    p.add_argument(
+        "--observer",
+        choices=("chen", "momentum"),
+        help="chen (the default: Chen's NDO, p = Y dtheta) or momentum (p = c M(q) dtheta: "
+        "the error decays as exp(-c t) at any velocity)",
+    )
     p.add_argument("--c", type=_positive, help="observer gain (overrides [observer] c)")
-    p.add_argument("--method", choices=ndo.METHODS, help="discretization")
+    p.add_argument("--method", choices=ndo.METHODS, help="Chen's discretization")
     p.add_argument(
         "--filter",
         type=_filter,

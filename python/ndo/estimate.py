@@ -146,9 +146,7 @@ def _observer(arm: ndo.Arm, settings: ObserverSettings, sample_time: SampleTime)
     """The observer at the log's h. A problem with h names the log (or --dt);
     one with a setting names the setting's source."""
     try:
-        return ndo.Observer(
-            arm, settings.c.value, sample_time.h, settings.method.value, **settings.guard()
-        )
+        return ndo.Observer(arm, settings.c.value, sample_time.h, **settings.arguments())
     except ndo.NdoError as err:
         if err.argument == "dt":
             raise sample_time.error(err) from err

@@ -20,6 +20,8 @@ from ndo.joints import joint_count, per_joint
 #: simulation value. Lower it for noisy velocities (the paper's arm used 1).
 DEFAULT_C = ndo.DEFAULT_C
 DEFAULT_METHOD = ndo.METHODS[0]
+#: The observers the command line runs, the default first.
+OBSERVERS = ("chen", "momentum")
 DEFAULT_ON_FAULT = ndo.FAULT_POLICIES[0]
 #: The guard's settings, off unless given.
 GUARD = ("dtheta_max", "u_max", "dt_ratio_max")
@@ -27,6 +29,7 @@ GUARD = ("dtheta_max", "u_max", "dt_ratio_max")
 PER_JOINT = ("dtheta_max", "u_max")
 #: Each setting's flag.
 FLAGS = {
+    "observer": "--observer",
     "c": "--c",
     "method": "--method",
     "dtheta_max": "--dtheta-max",
@@ -99,8 +102,10 @@ class Setting:
 
 @dataclass(frozen=True)
 class ObserverSettings:
-    """c, method and the guard, resolved from the flags and the arm file."""
+    """The observer, c, method and the guard, resolved from the flags and the
+    arm file."""
 
+    observer: Setting
     c: Setting
     method: Setting
     dtheta_max: Setting
@@ -115,6 +120,7 @@ class ObserverSettings:
         than one or the arm's joints is an OptionError."""
         n = joint_count(arm_file.arm)
         defaults: dict[str, tuple[Any, str | None]] = {
+            "observer": (OBSERVERS[0], None),
             "c": (DEFAULT_C, "the paper's simulation gain"),
             "method": (DEFAULT_METHOD, None),
             "on_fault": (DEFAULT_ON_FAULT, None),
@@ -139,6 +145,19 @@ class ObserverSettings:
                 found[name] = Setting(name, value, note=note)
         return cls(**found)
 
+    @property
+    def is_chen(self) -> bool:
+        return self.observer.value == "chen"
+
+    def arguments(self) -> dict[str, Any]:
+        """ndo.Observer's keyword arguments besides the arm, c and dt: the
+        observer, its method (Chen's; for another observer only if given, so
+        that it refuses it at its source) and the guard."""
+        kwargs = {"observer": self.observer.value, **self.guard()}
+        if self.is_chen or self.method.flag is not None or self.method.path is not None:
+            kwargs["method"] = self.method.value
+        return kwargs
+
     def guard(self) -> dict[str, Any]:
         """The observer's keyword arguments for the guard and fault policy."""
         kwargs: dict[str, Any] = {"on_fault": self.on_fault.value}
@@ -160,7 +179,7 @@ class ObserverSettings:
         """Refuses a bad gain or guard setting before any work is done (the
         method's stability depends on h, so it is checked with the log's)."""
         try:
-            ndo.Observer(arm, self.c.value, ndo.DEFAULT_DT, DEFAULT_METHOD, **self.guard())
+            ndo.Observer(arm, self.c.value, ndo.DEFAULT_DT, **self.arguments())
         except ndo.NdoError as err:
             setting = self.for_argument(err.argument)
             if setting is None:
@@ -170,7 +189,7 @@ class ObserverSettings:
     def summary(self) -> str:
         """One line: each setting and where it came from, settings of the same
         source together: ``c = 5 (--c), method foh, on_fault raise (default)``."""
-        settings = [self.c, self.method]
+        settings = [self.c, self.method] if self.is_chen else [self.observer, self.c]
         settings += [getattr(self, name) for name in GUARD if getattr(self, name).value is not None]
         settings.append(self.on_fault)
         groups: list[tuple[str, list[str]]] = []

@@ -12,7 +12,11 @@
 //!   Chen's observer with Y = c·I at h = 1 ms, c = 50 (rk4 and euler are
 //!   stable there too: the armature keeps λ(M⁻¹) ≤ 10, so λ(L) h ≤ 0.5). The
 //!   exact step (foh) evaluates the bias at the new sample, M and M⁻¹ at the
-//!   mid-sample and (e^{−L h} − I) v by the [13/13] Padé form.
+//!   mid-sample and (e^{−L h} − I) v by a planned Taylor series;
+//! - `momentum_and_drift`: M(q) q̇ and g(q) − Cᵀ(q, q̇) q̇ in one pass, all the
+//!   momentum observer needs of the model;
+//! - `observer_step/momentum`: one whole step of the momentum observer at
+//!   c = 50, h = 1 ms.
 //!
 //! Every call sees a new state of a smooth, 1 s periodic motion (1000
 //! samples at 1 kHz within the joint limits), as in a real loop.
@@ -27,7 +31,7 @@ use std::path::{Path, PathBuf};
 
 use criterion::{BenchmarkId, Criterion, criterion_group};
 use ndo_core::nalgebra::{SMatrix, SVector, Vector3};
-use ndo_core::{Arm, ChenObserver, Gain, Method, SerialArm};
+use ndo_core::{Arm, ChenObserver, Gain, Method, MomentumObserver, SerialArm};
 
 #[path = "../../ndo-core/benches/support/criterion_config.rs"]
 mod criterion_config;
@@ -141,6 +145,12 @@ fn bench_panda(c: &mut Criterion) {
             black_box(arm.inertia_and_inverse(black_box(q)))
         })
     });
+    group.bench_function("momentum_and_drift", |b| {
+        b.iter(|| {
+            let (q, dq, _) = &data[next()];
+            black_box(arm.momentum_and_drift(black_box(q), black_box(dq)))
+        })
+    });
     group.bench_function("expm", |b| {
         b.iter(|| black_box(ndo_core::expm(black_box(&neg_lh[next()]))))
     });
@@ -164,6 +174,16 @@ fn bench_panda(c: &mut Criterion) {
             method.name()
         );
     }
+    let mut obs = MomentumObserver::momentum(arm.clone(), C, H).expect("c > 0, h > 0");
+    let mut k = 0usize;
+    group.bench_function(BenchmarkId::new("observer_step", "momentum"), |b| {
+        b.iter(|| {
+            let (th, w, u) = data[k];
+            k = (k + 1) % SAMPLES;
+            black_box(obs.step(black_box(th), black_box(w), black_box(u)))
+        })
+    });
+    assert_eq!(obs.health().rejected, 0, "momentum: a sample was rejected");
     group.finish();
 }
 
