@@ -1,5 +1,5 @@
-"""ndo estimate --observer: the momentum observer from the command line, on the UR5 of
-example-robot-data, with the settings' sources and errors as for Chen's observer."""
+"""ndo estimate --observer (the momentum observer from the command line, on the UR5 of
+example-robot-data, with the settings' sources and errors as for Chen's), and ndo noise."""
 
 from __future__ import annotations
 
@@ -81,3 +81,32 @@ def test_the_arm_file_can_choose_the_observer(tmp_path, capsys):
     arm_file.write_text(ARM + 'observer = "momentum"\n')
     assert main(["simulate", "--arm", str(arm_file), "--duration", "0.1"]) != 0
     assert "ndo simulate runs Chen's observer" in capsys.readouterr().err
+
+
+def test_ndo_noise_reports_the_simulated_velocity_noise(tmp_path, capsys):
+    log = tmp_path / "noisy.csv"
+    args = ["simulate", "--duration", "6", "--noise", "0.01,0.05", "--seed", "3", "-o", str(log)]
+    assert main(args) == 0, capsys.readouterr().err
+    capsys.readouterr()
+    arm_file = tmp_path / "arm.toml"
+    arm_file.write_text("[arm]\nj1 = 1.0\nj2 = 0.2\nj3 = 0.2\nx = 0.1\n")
+    assert main(["noise", str(log), "--arm", str(arm_file)]) == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    lines = [line for line in out.splitlines() if "joint" in line]
+    assert len(lines) == 2 and all("white noise" in line for line in lines), out
+    sigmas = [float(line.split("σ = ")[1].split()[0]) for line in lines]
+    np.testing.assert_allclose(sigmas, (0.01, 0.05), rtol=0.08)
+
+
+def test_ndo_noise_refuses_a_short_or_irregular_log(tmp_path, capsys):
+    arm_file = tmp_path / "arm.toml"
+    arm_file.write_text("[arm]\nj1 = 1.0\nj2 = 0.2\nj3 = 0.2\nx = 0.1\n")
+    short = tmp_path / "short.csv"
+    short.write_text("t,theta1,theta2,dtheta1,dtheta2,u1,u2\n0,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n")
+    assert main(["noise", str(short), "--arm", str(arm_file)]) != 0
+    assert "at least 16" in capsys.readouterr().err
+    rows = "".join(f"{t},0,0,{np.sin(t)},0,0,0\n" for t in np.cumsum(np.r_[0, [1e-3, 2e-3] * 20]))
+    irregular = tmp_path / "irregular.csv"
+    irregular.write_text("t,theta1,theta2,dtheta1,dtheta2,u1,u2\n" + rows)
+    assert main(["noise", str(irregular), "--arm", str(arm_file)]) != 0
+    assert "uniform sample time" in capsys.readouterr().err

@@ -49,6 +49,7 @@ from ndo._ndo import (
     stability_limit,
     steady_state_error,
 )
+from ndo.noise import NoiseLevel, noise_level
 
 __all__ = [
     "DEFAULT_C",
@@ -65,6 +66,7 @@ __all__ = [
     "InputError",
     "LoadStep",
     "NdoError",
+    "NoiseLevel",
     "Observer",
     "ParameterError",
     "RegionCertificate",
@@ -85,6 +87,7 @@ __all__ = [
     "gain_for_rate",
     "lyapunov",
     "lyapunov_rate",
+    "noise_level",
     "region_certificate",
     "simulate",
     "stability_limit",

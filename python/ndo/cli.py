@@ -52,6 +52,16 @@ EXAMPLES = {
         "with --on-fault raise (the default), a held estimate with --on-fault hold.\n"
         "A summary of accepted, rejected and held rows and of t's steps ends the run."
     ),
+    "noise": (
+        "examples:\n"
+        "  ndo noise log.csv --arm arm.toml\n"
+        "  ndo noise ur5.csv --urdf ur5.urdf\n\n"
+        "Prints, per joint, the standard deviation of the measured velocity's noise,\n"
+        "estimated from the log's own dtheta columns (their third differences, checked\n"
+        "against the fourth; docs/theory.md §12), and how sure it is: white noise with\n"
+        "its standard error, or only an upper bound when the motion is still in the\n"
+        "differences. t must step uniformly."
+    ),
     "certify": (
         "examples:\n"
         "  ndo certify --arm arm.toml --dtheta2-max 3 --c 50\n"
@@ -267,6 +277,38 @@ def _estimate(args: argparse.Namespace) -> int:
     report.note(result.summary())
     if not output.is_stdout:
         report.note(f"wrote {result.rows} rows to {args.output}")
+    return 0
+
+
+def _noise(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ndo.logio import LogReader
+    from ndo.noise import noise_level
+
+    arm_file, _ = _load_arm(args)
+    with LogReader(args.log, joints=joint_count(arm_file.arm)) as reader:
+        chunks = list(reader.chunks())
+        name = reader.name
+    if not chunks:
+        raise FileError(name, None, None, "no rows: the noise needs at least 16")
+    t = np.concatenate([c.t for c in chunks])
+    steps = np.diff(t)
+    if steps.size and np.ptp(steps) > 1e-3 * float(np.mean(steps)):
+        raise FileError(
+            name,
+            None,
+            None,
+            f"t steps from {number(float(steps.min()), 6)} s to {number(float(steps.max()), 6)} "
+            "s: the noise estimate needs a uniform sample time",
+        )
+    try:
+        level = noise_level(np.vstack([c.dtheta for c in chunks]))
+    except ValueError as err:
+        raise FileError(
+            name, None, None, str(err).replace("dtheta", "the dtheta columns", 1)
+        ) from None
+    print(level)
     return 0
 
 
@@ -805,6 +847,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--figure", metavar="FIG.png", help="also write a figure of the run")
     p.set_defaults(func=_simulate)
+
+    p = sub.add_parser(
+        "noise",
+        help="how noisy a log's measured velocities are",
+        description="Estimate the noise of LOG.csv's dtheta columns from the log itself.",
+        epilog=EXAMPLES["noise"],
+        formatter_class=fmt,
+    )
+    p.add_argument("log", metavar="LOG.csv", help="the log; - reads stdin")
+    _arm_options(p, required=True, arm_help="the arm model ([arm], [links] or [serial])")
+    p.set_defaults(func=_noise)
 
     p = sub.add_parser(
         "demo",
