@@ -200,6 +200,46 @@ impl<T: Scalar> SpatialInertia<T> {
         }
     }
 
+    /// (R I Rᵀ) m without forming R I Rᵀ: m taken into this inertia's axes,
+    /// I applied there, the result taken back (four 3×3 products instead of
+    /// the rotated inertia's six).
+    #[inline(always)]
+    pub(super) fn apply_rotated(&self, r: &nalgebra::Matrix3<T>, m: &Motion<T>) -> Force<T> {
+        let local = self.apply(&Motion {
+            angular: r.tr_mul(&m.angular),
+            linear: r.tr_mul(&m.linear),
+        });
+        Force {
+            angular: r * local.angular,
+            linear: r * local.linear,
+        }
+    }
+
+    /// The Newton–Euler force (R I Rᵀ) a + v ×* (R I Rᵀ) v of a body with
+    /// this inertia turned by R, computed in its own axes (the cross product
+    /// commutes with the rotation), so the inertia is never rotated.
+    #[inline(always)]
+    pub(super) fn newton_euler_rotated(
+        &self,
+        r: &nalgebra::Matrix3<T>,
+        a: &Motion<T>,
+        v: &Motion<T>,
+    ) -> Force<T> {
+        let v_local = Motion {
+            angular: r.tr_mul(&v.angular),
+            linear: r.tr_mul(&v.linear),
+        };
+        let a_local = Motion {
+            angular: r.tr_mul(&a.angular),
+            linear: r.tr_mul(&a.linear),
+        };
+        let f = self.apply(&a_local) + v_local.cross_force(&self.apply(&v_local));
+        Force {
+            angular: r * f.angular,
+            linear: r * f.linear,
+        }
+    }
+
     /// I m for a motion m = (ω, v) about the same point: the momentum
     /// (Ī ω + h × v, m v − h × ω).
     #[inline(always)]

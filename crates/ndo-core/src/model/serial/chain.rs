@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use super::body::SpatialInertia;
 use super::bounds::sampled_inertia_bounds;
 use super::joint::JointMotion;
-use super::spatial::Motion;
+use super::spatial::{Force, Motion};
 use super::{Body, Joint, JointKind, JointLimits, Transform};
 use crate::Scalar;
 use crate::error::{Error, require_all_finite, require_each, require_non_negative};
@@ -287,6 +287,52 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
                 angular: Vector3::zeros(),
                 linear: *axis,
             },
+        }
+    }
+
+    /// v + S_i q̇_i, adding only S_i's non-zero half.
+    #[inline(always)]
+    pub(super) fn plus_joint_velocity(
+        &self,
+        i: usize,
+        v: &Motion<T>,
+        axis: &Vector3<T>,
+        rate: T,
+    ) -> Motion<T> {
+        match self.motions[i].kind {
+            JointKind::Revolute => Motion {
+                angular: v.angular + axis * rate,
+                linear: v.linear,
+            },
+            JointKind::Prismatic => Motion {
+                angular: v.angular,
+                linear: v.linear + axis * rate,
+            },
+        }
+    }
+
+    /// v × S_i: (ω × a, v × a) for a revolute joint, (0, ω × a) for a
+    /// prismatic one, without the products with S_i's zero half.
+    #[inline(always)]
+    pub(super) fn cross_joint(&self, i: usize, v: &Motion<T>, axis: &Vector3<T>) -> Motion<T> {
+        match self.motions[i].kind {
+            JointKind::Revolute => Motion {
+                angular: v.angular.cross(axis),
+                linear: v.linear.cross(axis),
+            },
+            JointKind::Prismatic => Motion {
+                angular: Vector3::zeros(),
+                linear: v.angular.cross(axis),
+            },
+        }
+    }
+
+    /// S_i · f: the force's component along joint i.
+    #[inline(always)]
+    pub(super) fn project(&self, i: usize, axis: &Vector3<T>, f: &Force<T>) -> T {
+        match self.motions[i].kind {
+            JointKind::Revolute => axis.dot(&f.angular),
+            JointKind::Prismatic => axis.dot(&f.linear),
         }
     }
 

@@ -33,10 +33,10 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
                 + self.inertias[i].rotated(&frame.rotation);
             next = frame.position;
             let mut force = composite.apply(&self.subspace(i, &frame.axis));
-            m[(i, i)] = self.subspace(i, &frame.axis).dot(&force) + self.armature()[i];
+            m[(i, i)] = self.project(i, &frame.axis, &force) + self.armature()[i];
             for k in (0..i).rev() {
                 force = force.shift(&(frames[k].position - frames[k + 1].position));
-                let mki = self.subspace(k, &frames[k].axis).dot(&force);
+                let mki = self.project(k, &frames[k].axis, &force);
                 m[(k, i)] = mki;
                 m[(i, k)] = mki;
             }

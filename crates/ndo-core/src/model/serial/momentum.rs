@@ -50,11 +50,11 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         let mut v = Motion::zero();
         let mut previous = frames[0].position;
         for (i, frame) in frames.iter().enumerate() {
-            let s = self.subspace(i, &frame.axis);
-            v = v.shift(&(frame.position - previous)) + s * dq[i];
+            let shifted = v.shift(&(frame.position - previous));
+            v = self.plus_joint_velocity(i, &shifted, &frame.axis, dq[i]);
             previous = frame.position;
-            rates[i] = v.cross(&s);
-            momenta[i] = self.inertias[i].rotated(&frame.rotation).apply(&v);
+            rates[i] = self.cross_joint(i, &v, &frame.axis);
+            momenta[i] = self.inertias[i].apply_rotated(&frame.rotation, &v);
         }
         let mut out = SVector::zeros();
         let mut subtree = Force::zero();
@@ -91,15 +91,15 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         let mut v = Motion::zero();
         let mut previous = frames[0].position;
         for (i, frame) in frames.iter().enumerate() {
-            let s = self.subspace(i, &frame.axis);
-            v = v.shift(&(frame.position - previous)) + s * dq[i];
+            let shifted = v.shift(&(frame.position - previous));
+            v = self.plus_joint_velocity(i, &shifted, &frame.axis, dq[i]);
             previous = frame.position;
-            rates[i] = v.cross(&s);
-            let inertia = self.inertias[i].rotated(&frame.rotation);
-            momenta[i] = inertia.apply(&v);
+            rates[i] = self.cross_joint(i, &v, &frame.axis);
+            let body = &self.inertias[i];
+            momenta[i] = body.apply_rotated(&frame.rotation, &v);
             weights[i] = Force {
-                angular: g.cross(inertia.first_moment()),
-                linear: g * -inertia.mass(),
+                angular: g.cross(&(frame.rotation * body.first_moment())),
+                linear: g * -body.mass(),
             };
         }
         let mut momentum = SVector::zeros();
@@ -113,9 +113,8 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
             next = frame.position;
             subtree = subtree.shift(&r) + momenta[i];
             weight = weight.shift(&r) + weights[i];
-            let s = self.subspace(i, &frame.axis);
-            momentum[i] = s.dot(&subtree) + self.armature()[i] * dq[i];
-            drift[i] = s.dot(&weight) - rates[i].dot(&subtree);
+            momentum[i] = self.project(i, &frame.axis, &subtree) + self.armature()[i] * dq[i];
+            drift[i] = self.project(i, &frame.axis, &weight) - rates[i].dot(&subtree);
         }
         (momentum, drift)
     }

@@ -65,15 +65,13 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         for (i, frame) in frames.iter().enumerate() {
             let r = frame.position - previous;
             previous = frame.position;
-            let s = self.subspace(i, &frame.axis);
-            let joint_velocity = s * dq[i];
-            v = v.shift(&r) + joint_velocity;
-            a = a.shift(&r) + v.cross(&joint_velocity);
+            v = self.plus_joint_velocity(i, &v.shift(&r), &frame.axis, dq[i]);
+            // v × S_i q̇_i, with v already including joint i (S_i × S_i = 0).
+            a = a.shift(&r) + self.cross_joint(i, &v, &frame.axis) * dq[i];
             if let Some(ddq) = ddq {
-                a = a + s * ddq[i];
+                a = self.plus_joint_velocity(i, &a, &frame.axis, ddq[i]);
             }
-            let inertia = self.inertias[i].rotated(&frame.rotation);
-            forces[i] = inertia.apply(&a) + v.cross_force(&inertia.apply(&v));
+            forces[i] = self.inertias[i].newton_euler_rotated(&frame.rotation, &a, &v);
         }
         self.project_backward(&frames, &forces, ddq)
     }
@@ -114,7 +112,7 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
             let frame = &frames[i];
             total = total.shift(&(frame.position - next)) + forces[i];
             next = frame.position;
-            tau[i] = self.subspace(i, &frame.axis).dot(&total);
+            tau[i] = self.project(i, &frame.axis, &total);
             if let Some(ddq) = ddq {
                 tau[i] += self.armature()[i] * ddq[i];
             }

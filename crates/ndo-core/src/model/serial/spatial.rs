@@ -50,17 +50,8 @@ impl<T: Scalar> Motion<T> {
         }
     }
 
-    /// The motion cross product (RBDA eq. 2.31):
-    /// (ω, v) × (ω₂, v₂) = (ω × ω₂, ω × v₂ + v × ω₂).
-    #[inline(always)]
-    pub(super) fn cross(&self, m: &Motion<T>) -> Motion<T> {
-        Motion {
-            angular: self.angular.cross(&m.angular),
-            linear: self.angular.cross(&m.linear) + self.linear.cross(&m.angular),
-        }
-    }
-
-    /// The force cross product ×* = −(×)ᵀ, its dual:
+    /// The force cross product ×* = −(×)ᵀ, dual to the motion cross product
+    /// (RBDA eq. 2.31):
     /// (ω, v) ×* (n, f) = (ω × n + v × f, ω × f).
     #[inline(always)]
     pub(super) fn cross_force(&self, f: &Force<T>) -> Force<T> {
