@@ -212,3 +212,43 @@ def test_on_the_panda_it_finds_a_load_within_one_percent():
     # e^(−50·0.3) = 3e-7 of the load is left of the transient; the rest is
     # the differences in β (≈1e-9).
     assert err.max() < 0.01 * 1e-3, err.max()
+
+
+def test_a_rate_per_joint_decays_each_joint_at_its_own_rate():
+    arm = ndo.TwoLinkArm.default()
+    d = np.array([0.4, -0.3])
+    sim = free_motion(arm, (0.5, 0.8), (1.0, 1.3), d, duration=1.0)
+    rates = (8.0, 60.0)
+    obs = ndo.Observer(arm, rates, 1e-3, observer="momentum")
+    assert obs.c == rates
+    e = d - obs.run(sim.theta, sim.dtheta, sim.u)
+    t = sim.t - sim.t[0]
+    expected = d * np.exp(-np.outer(t, rates))
+    assert np.abs(e - expected).max() < 1e-4
+    # Each joint is the scalar observer at its rate, bit for bit.
+    for i, c in enumerate(rates):
+        alone = ndo.Observer(arm, c, 1e-3, observer="momentum").run(sim.theta, sim.dtheta, sim.u)
+        assert np.array_equal(d[i] - alone[:, i], e[:, i])
+    restored = pickle.loads(pickle.dumps(obs))
+    assert restored.c == rates and "c=(8.0, 60.0)" in repr(restored)
+
+
+def test_chen_with_a_gain_per_joint_is_y_diagonal():
+    arm = ndo.TwoLinkArm.default()
+    sim = free_motion(arm, (0.5, 0.8), (1.0, 1.3), np.array([0.2, 0.1]))
+    per_joint = ndo.Observer(arm, (5.0, 30.0), 1e-3)
+    diagonal = ndo.Observer(arm, dt=1e-3, gain=np.diag([5.0, 30.0]))
+    a = per_joint.run(sim.theta, sim.dtheta, sim.u)
+    b = diagonal.run(sim.theta, sim.dtheta, sim.u)
+    assert np.array_equal(a, b)
+    np.testing.assert_array_equal(per_joint.gain, np.diag([5.0, 30.0]))
+
+
+@pytest.mark.parametrize("observer", ["chen", "momentum"])
+def test_a_bad_gain_per_joint_is_refused_by_name(observer):
+    arm = ndo.TwoLinkArm.default()
+    with pytest.raises(ndo.NdoError) as info:
+        ndo.Observer(arm, (5.0, -1.0), observer=observer)
+    assert info.value.argument == "c" and info.value.joint == 1
+    with pytest.raises(ndo.InputError, match="c must have length 2"):
+        ndo.Observer(arm, (5.0, 1.0, 2.0), observer=observer)

@@ -393,6 +393,8 @@ class Observer:
     observer="momentum", the momentum observer (p = c M(q) θ̇: every error
     decays as e^(−ct) at any velocity; exact for a held disturbance, stable
     at every c·dt; it takes no method, gain or certified_dtheta2_max).
+    c may give one value per joint: Y = diag(c) for Chen's observer, and
+    joint i's own rate c_i for the momentum observer.
 
     method is the discretization: "foh" (exact with a first-order hold, the
     default, stable for every dt), "zoh" (exact with everything held: stable
@@ -416,7 +418,7 @@ class Observer:
     def __new__(
         cls,
         arm: _Arm,
-        c: float | None = None,
+        c: float | Sequence[float] | None = None,
         dt: float | None = None,
         method: _Method | None = None,
         d0: _Pair | None = None,
@@ -493,8 +495,10 @@ class Observer:
         """The guarantee of this gain for |θ̇2| ≤ dtheta2_max (Chen's
         observer on the two-link arm)."""
     @property
-    def c(self) -> float | None:
-        """The gain c; None when the observer was given a whole matrix Y."""
+    def c(self) -> float | tuple[float, ...] | None:
+        """The gain c: one number, one per joint (Y = diag(c) for Chen's
+        observer, a rate per joint for the momentum observer), or None when
+        the observer was given a whole matrix Y."""
     @property
     def dt(self) -> float: ...
     @property

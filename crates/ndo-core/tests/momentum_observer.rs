@@ -45,9 +45,19 @@ fn control(
 /// first sample (then e_k = e^(−c t_k) d exactly but for the trapezoid over
 /// β). Returns that worst gap and the final estimate.
 fn run(c: f64, periods: &[f64], t_step: f64, extra: f64) -> (f64, SVector<f64, N>) {
+    run_rates(SVector::repeat(c), periods, t_step, extra)
+}
+
+/// As [`run`], with a rate per joint: e_k = e^(−c_i t_k) d_i joint by joint.
+fn run_rates(
+    rates: SVector<f64, N>,
+    periods: &[f64],
+    t_step: f64,
+    extra: f64,
+) -> (f64, SVector<f64, N>) {
     let arm = panda::panda::<f64>();
     let d = disturbance();
-    let mut obs = MomentumObserver::momentum(arm.clone(), c, 1e-3).unwrap();
+    let mut obs = MomentumObserver::momentum_per_joint(arm.clone(), rates, 1e-3).unwrap();
     let mut q =
         SVector::<f64, N>::from_fn(|i, _| 0.4 * (i as f64).sin() - if i == 3 { 1.5 } else { 0.0 });
     let mut dq = SVector::<f64, N>::zeros();
@@ -66,7 +76,7 @@ fn run(c: f64, periods: &[f64], t_step: f64, extra: f64) -> (f64, SVector<f64, N
             obs.step_dt(q, dq, u, h)
         }
         .unwrap();
-        let expected = d * (-c * t).exp();
+        let expected = d.component_mul(&rates.map(|c| (-c * t).exp()));
         worst = worst.max(((d - estimate) - expected).amax());
     }
     (worst, estimate)
@@ -149,4 +159,23 @@ fn bad_parameters_name_themselves() {
         assert!(format!("{e}").contains('c'), "{e}");
     }
     assert!(MomentumObserver::momentum(arm, 50.0, 0.0).is_err());
+}
+
+#[test]
+fn each_joint_decays_at_its_own_rate() {
+    let rates = SVector::<f64, N>::from([5.0, 50.0, 500.0, 20.0, 100.0, 10.0, 200.0]);
+    let (worst, _) = run_rates(rates, &[1e-3; 1000], f64::INFINITY, 0.0);
+    assert!(worst < 5e-5, "{worst:.2e}");
+    // The same rate on every joint is the scalar observer, bit for bit.
+    let arm = panda::panda::<f64>();
+    let mut one = MomentumObserver::momentum(arm.clone(), 40.0, 1e-3).unwrap();
+    let mut each = MomentumObserver::momentum_per_joint(arm, SVector::repeat(40.0), 1e-3).unwrap();
+    for k in 0..50 {
+        let q = SVector::<f64, N>::from_fn(|i, _| 0.01 * (k * (i + 1)) as f64);
+        let w = SVector::<f64, N>::from_fn(|i, _| 0.3 * ((k + i) as f64).cos());
+        assert_eq!(one.step(q, w, q).unwrap(), each.step(q, w, q).unwrap());
+    }
+    let bad = SVector::<f64, N>::from([5.0, 50.0, -1.0, 20.0, 100.0, 10.0, 200.0]);
+    let e = MomentumObserver::momentum_per_joint(panda::panda::<f64>(), bad, 1e-3).unwrap_err();
+    assert!(format!("{e}").contains("c[2]"), "{e}");
 }

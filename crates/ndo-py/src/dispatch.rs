@@ -13,7 +13,7 @@
 use ndo_core::{ChenObserver, MomentumObserver, SerialArm, TwoLinkArm};
 
 use crate::errors::{NdoResult, parameter};
-use crate::observer::{ChenSettings, ObserverSettings};
+use crate::observer::{ChenSettings, GainSpec, ObserverSettings};
 
 /// Generates the enums, their dispatch macros and the constructors from one
 /// list of (variant, joint count). `$d` is a literal `$`, passed in so that
@@ -226,7 +226,7 @@ macro_rules! dispatch {
             }
 
             /// The momentum observer on `arm` at rate `c` with `settings`.
-            pub fn momentum(arm: AnyArm, c: f64, settings: &ObserverSettings<'_, '_>) -> NdoResult<Self> {
+            pub fn momentum(arm: AnyArm, c: &GainSpec, settings: &ObserverSettings<'_, '_>) -> NdoResult<Self> {
                 Ok(match arm {
                     AnyArm::TwoLink(a) => AnyObserver::MomentumTwoLink(settings.momentum(a, c)?),
                     $(AnyArm::$variant(a) => AnyObserver::$momentum(settings.momentum(a, c)?),)+

@@ -92,8 +92,22 @@ pub enum GainSpec {
     /// c, with the arm's default Y: the paper's c `[[1, 0], [1, 1]]` for the
     /// two-link arm, c·I for any other.
     Scale(f64),
+    /// One c per joint: Y = diag(c) for Chen's observer, a rate per joint for
+    /// the momentum observer.
+    PerJoint(Vec<f64>),
     /// Y itself, row-major.
     Matrix(Vec<f64>),
+}
+
+/// c as given: one number, or one per joint of `arm` (checked against
+/// its joint count).
+fn gain_scale(c: &Bound<'_, PyAny>, arm: &crate::dispatch::AnyArm) -> PyResult<GainSpec> {
+    if let Ok(x) = c.extract::<f64>() {
+        return Ok(GainSpec::Scale(x));
+    }
+    Ok(GainSpec::PerJoint(with_arm!(arm, _a, N => {
+        vector::<N>(c, "c")?.as_slice().to_vec()
+    })))
 }
 
 /// The gain matrix Y for an N-joint arm.
@@ -101,6 +115,7 @@ fn gain_of<const N: usize>(spec: &GainSpec, two_link: bool) -> NdoResult<Gain<f6
     Ok(match spec {
         GainSpec::Scale(c) if two_link => Gain::paper(*c)?,
         GainSpec::Scale(c) => Gain::scaled_identity(*c)?,
+        GainSpec::PerJoint(c) => Gain::diagonal(SVector::from_column_slice(c))?,
         GainSpec::Matrix(y) => Gain::new(SMatrix::from_row_slice(y))?,
     })
 }
@@ -130,6 +145,8 @@ fn gain_of<const N: usize>(spec: &GainSpec, two_link: bool) -> NdoResult<Gain<f6
 ///   c: the gain, 1/s-like (> 0; default 50, the paper's simulation). For
 ///      the two-link arm Y = c [[1, 0], [1, 1]] (eq. 16); for other arms
 ///      Y = c·I. The paper's real arm, with a noisy tachometer, ran at c = 1.
+///      One value per joint gives Y = diag(c) (the momentum observer: joint
+///      i's error decays at its own rate c_i).
 ///   dt: the nominal sample time, s (> 0; default 0.001).
 ///   method: Chen's discretization. "foh" (default): exact with a first-order
 ///      hold, stable for every dt. "zoh": exact with everything held, stable
@@ -218,7 +235,7 @@ impl PyObserver {
     ))]
     fn new(
         arm: &Bound<'_, PyAny>,
-        c: Option<f64>,
+        c: Option<&Bound<'_, PyAny>>,
         dt: Option<f64>,
         method: Option<&str>,
         d0: Option<&Bound<'_, PyAny>>,
@@ -236,6 +253,10 @@ impl PyObserver {
         let dt = dt.unwrap_or(DEFAULT_SAMPLE_TIME);
         let arm_object = arm.clone().unbind();
         let arm = arm_argument(arm)?;
+        let c = match c.filter(|c| !c.is_none()) {
+            Some(c) => Some(gain_scale(c, &arm)?),
+            None => None,
+        };
         let common = ObserverSettings {
             dt,
             d0,
@@ -264,9 +285,9 @@ impl PyObserver {
                 )
                 .into());
             }
-            let c = c.unwrap_or(PAPER_GAIN);
-            let inner = AnyObserver::momentum(arm, c, &common)?;
-            return Ok(Self::from_inner(inner, GainSpec::Scale(c), arm_object));
+            let c = c.unwrap_or(GainSpec::Scale(PAPER_GAIN));
+            let inner = AnyObserver::momentum(arm, &c, &common)?;
+            return Ok(Self::from_inner(inner, c, arm_object));
         }
         let m = self::method(method.unwrap_or("foh"))?;
         let spec = match (c, gain.filter(|g| !g.is_none())) {
@@ -289,7 +310,7 @@ impl PyObserver {
                 }
                 a.iter().copied().collect::<Vec<f64>>()
             })),
-            (c, None) => GainSpec::Scale(c.unwrap_or(PAPER_GAIN)),
+            (c, None) => c.unwrap_or(GainSpec::Scale(PAPER_GAIN)),
         };
         let settings = ChenSettings {
             gain: &spec,
@@ -359,18 +380,19 @@ impl PyObserver {
             kwargs.set_item("saturation", list(g.saturation))?;
             kwargs.set_item("on_fault", g.policy.name())?;
             let c = match &this.gain {
-                GainSpec::Scale(c) => Some(*c),
+                GainSpec::Scale(c) => c.into_pyobject(py)?.into_any(),
+                GainSpec::PerJoint(c) => c.clone().into_pyobject(py)?.into_any(),
                 GainSpec::Matrix(y) => {
                     let rows: Vec<Vec<f64>> = y.chunks(N).map(<[f64]>::to_vec).collect();
                     kwargs.set_item("gain", rows)?;
-                    None
+                    py.None().into_bound(py)
                 }
             };
             let args = PyTuple::new(
                 py,
                 [
                     this.arm.bind(py).clone(),
-                    c.into_pyobject(py)?.into_any(),
+                    c,
                     o.sample_time().into_pyobject(py)?.into_any(),
                     method.into_pyobject(py)?.into_any(),
                     o.initial_estimate().as_slice().to_vec().into_pyobject(py)?.into_any(),
@@ -602,13 +624,15 @@ impl PyObserver {
         }
     }
 
-    /// The gain c (None when the observer was given a whole matrix Y).
+    /// The gain c: one number, a tuple of one per joint, or None when the
+    /// observer was given a whole matrix Y.
     #[getter]
-    pub fn c(&self) -> Option<f64> {
-        match self.gain {
-            GainSpec::Scale(c) => Some(c),
-            GainSpec::Matrix(_) => None,
-        }
+    fn c<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(match &self.gain {
+            GainSpec::Scale(c) => c.into_pyobject(py)?.into_any(),
+            GainSpec::PerJoint(c) => PyTuple::new(py, c)?.into_any(),
+            GainSpec::Matrix(_) => py.None().into_bound(py),
+        })
     }
 
     /// The gain matrix Y, shape (N, N) (Chen's observer only: the momentum
@@ -666,6 +690,10 @@ impl PyObserver {
         let arm = self.arm.bind(py).repr()?.to_string();
         let gain = match &self.gain {
             GainSpec::Scale(c) => format!("c={}", py_repr(py, *c)),
+            GainSpec::PerJoint(c) => {
+                let each: Vec<String> = c.iter().map(|x| py_repr(py, *x)).collect();
+                format!("c=({})", each.join(", "))
+            }
             GainSpec::Matrix(_) => "gain=...".to_owned(),
         };
         let dt = with_observer!(&inner, o, N => py_repr(py, o.sample_time()));
@@ -682,6 +710,14 @@ impl PyObserver {
 }
 
 impl PyObserver {
+    /// The scalar c, if the observer has one.
+    pub fn scalar_c(&self) -> Option<f64> {
+        match self.gain {
+            GainSpec::Scale(c) => Some(c),
+            _ => None,
+        }
+    }
+
     fn step_with<'py>(
         &self,
         py: Python<'py>,
@@ -755,14 +791,23 @@ impl ObserverSettings<'_, '_> {
         Ok(optional_vector::<N>(self.d0, "d0")?.unwrap_or_else(SVector::zeros))
     }
 
-    /// The momentum observer on `arm` at rate `c`.
+    /// The momentum observer on `arm` at rate `c` (one, or one per joint).
     pub fn momentum<A: ndo_core::Arm<f64, N>, const N: usize>(
         &self,
         arm: A,
-        c: f64,
+        c: &GainSpec,
     ) -> NdoResult<MomentumObserver<f64, A, N>> {
         let guard = self.guard::<N>(None)?;
-        Ok(MomentumObserver::momentum(arm, c, self.dt)?
+        let observer = match c {
+            GainSpec::Scale(c) => MomentumObserver::momentum(arm, *c, self.dt)?,
+            GainSpec::PerJoint(c) => {
+                MomentumObserver::momentum_per_joint(arm, SVector::from_column_slice(c), self.dt)?
+            }
+            GainSpec::Matrix(_) => {
+                return Err(chen_only("gain", "its p is c M(q) θ̇, so pass c").into());
+            }
+        };
+        Ok(observer
             .with_initial_estimate(self.initial_estimate::<N>()?)?
             .with_guard(guard)?)
     }

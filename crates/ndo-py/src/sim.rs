@@ -349,7 +349,7 @@ pub fn simulate(
                 .into());
             }
             let o = o.get();
-            (o.snapshot()?, o.c().unwrap_or(f64::NAN))
+            (o.snapshot()?, o.scalar_c().unwrap_or(f64::NAN))
         }
         None => {
             let c = c.unwrap_or(PAPER_GAIN);

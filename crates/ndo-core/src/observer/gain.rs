@@ -3,7 +3,7 @@
 use nalgebra::SMatrix;
 
 use crate::Scalar;
-use crate::error::{Error, require_positive};
+use crate::error::{Error, require_each, require_positive};
 
 /// The observer gain Y, with p(θ̇) = Y θ̇ and L(θ) = Y J(θ)⁻¹ (eqs. 10, 16, 19).
 ///
@@ -119,6 +119,34 @@ impl<T: Scalar, const N: usize> Gain<T, N> {
         })
     }
 
+    /// Y = diag(c_1 … c_N): joint i's estimate from joint i's velocity only,
+    /// at its own gain.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `"c"` and the joint for a c_i not
+    /// finite and > 0, or so small that 1/c_i is not finite.
+    pub fn diagonal(c: nalgebra::SVector<T, N>) -> Result<Self, Error> {
+        require_each("c", &c, require_positive)?;
+        let inv = c.map(|x| T::one() / x);
+        if let Some(i) = inv.iter().position(|x| !x.is_finite()) {
+            return Err(Error::InvalidParameter {
+                name: "c",
+                index: Some(i),
+                value: c[i].to_f64(),
+                requirement: "must be large enough that 1/c is finite",
+            });
+        }
+        let first = c[0];
+        if c.iter().all(|&x| x == first) {
+            return Self::scaled_identity(first);
+        }
+        Ok(Self {
+            y: SMatrix::from_diagonal(&c),
+            y_inv: SMatrix::from_diagonal(&inv),
+            scale: None,
+        })
+    }
+
     /// Y.
     pub fn matrix(&self) -> &SMatrix<T, N, N> {
         &self.y
@@ -173,5 +201,40 @@ mod tests {
         y[(2, 2)] = 2.5;
         y[(0, 1)] = 1e-300;
         assert_eq!(Gain::new(y).unwrap().scale(), None);
+    }
+
+    #[test]
+    fn a_diagonal_gain_checks_each_entry_and_inverts_exactly() {
+        use nalgebra::Vector3;
+        let g = Gain::diagonal(Vector3::new(2.0, 4.0, 8.0)).unwrap();
+        assert_eq!(
+            *g.matrix(),
+            Matrix3::from_diagonal(&Vector3::new(2.0, 4.0, 8.0))
+        );
+        assert_eq!(
+            *g.inverse(),
+            Matrix3::from_diagonal(&Vector3::new(0.5, 0.25, 0.125))
+        );
+        assert_eq!(g.scale(), None);
+        assert_eq!(
+            Gain::diagonal(Vector3::repeat(3.0)).unwrap().scale(),
+            Some(3.0)
+        );
+        match Gain::diagonal(Vector3::new(2.0, f64::NAN, 8.0)) {
+            Err(Error::InvalidParameter {
+                name: "c",
+                index: Some(1),
+                ..
+            }) => {}
+            other => panic!("{other:?}"),
+        }
+        match Gain::diagonal(Vector3::new(2.0, 1e-320, 8.0)) {
+            Err(Error::InvalidParameter {
+                name: "c",
+                index: Some(1),
+                ..
+            }) => {}
+            other => panic!("{other:?}"),
+        }
     }
 }

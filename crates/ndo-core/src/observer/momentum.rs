@@ -5,7 +5,9 @@
 use nalgebra::SVector;
 
 use crate::Scalar;
-use crate::error::{Error, check_ceiling, check_input, check_sample_time, require_positive};
+use crate::error::{
+    Error, check_ceiling, check_input, check_sample_time, require_each, require_positive,
+};
 use crate::model::Arm;
 use crate::observer::{Design, DesignState, Observer, ObserverState, Sample, Update};
 
@@ -78,29 +80,36 @@ impl<T: Scalar, const N: usize> DesignState<T, N> for MomentumState<T, N> {
 /// stable for every c·h (e^(−ch) < 1), needs no matrix exponential, and
 /// uses the torque as held, so a torque step does not spike the estimate.
 /// e^(−ch) and (1 − e^(−ch))/h for the nominal h are computed once.
+///
+/// The rate may differ per joint, c = (c_1 … c_N): p = diag(c) M(q) q̇ gives
+/// L = diag(c) and ė_i = ḋ_i − c_i e_i, each joint at its own rate (the
+/// update above, joint by joint). A heavy joint and a light one then need
+/// not share one compromise between lag and noise (docs/observers.md).
 #[derive(Debug, Clone)]
 pub struct Momentum<T: Scalar, A: Arm<T, N>, const N: usize> {
     arm: A,
-    c: T,
+    rates: SVector<T, N>,
+    fastest: T,
     h: T,
-    nominal: MomentumPeriod<T>,
+    nominal: MomentumPeriod<T, N>,
 }
 
-/// The constants of one period h: e^(−ch), (1 − e^(−ch))/h and h/2.
+/// The constants of one period h, per joint: e^(−c h), (1 − e^(−c h))/h,
+/// and h/2.
 #[derive(Debug, Clone, Copy)]
-struct MomentumPeriod<T> {
-    decay: T,
-    weight: T,
+struct MomentumPeriod<T: Scalar, const N: usize> {
+    decay: SVector<T, N>,
+    weight: SVector<T, N>,
     half_h: T,
 }
 
-impl<T: Scalar> MomentumPeriod<T> {
-    fn new(c: T, h: T) -> Self {
-        let x = -c * h;
+impl<T: Scalar, const N: usize> MomentumPeriod<T, N> {
+    fn new(rates: &SVector<T, N>, h: T) -> Self {
+        let x = rates * -h;
         Self {
-            decay: x.exp(),
+            decay: x.map(|x| x.exp()),
             // 1 − e^(−ch) without cancellation for small c·h.
-            weight: -x.exp_m1() / h,
+            weight: x.map(|x| -x.exp_m1() / h),
             half_h: h * T::of(0.5),
         }
     }
@@ -115,18 +124,31 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Momentum<T, A, N> {
     /// [`Error::InvalidSampleTime`] for `h` not finite and > 0.
     pub fn new(arm: A, c: T, h: T) -> Result<Self, Error> {
         let c = require_positive("c", c)?;
+        Self::per_joint(arm, SVector::repeat(c), h)
+    }
+
+    /// The momentum observer with rate `rates[i]` (1/s) on joint i.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `"c"` and the joint for a rate not
+    /// finite and > 0; [`Error::InvalidSampleTime`] for `h` not finite and
+    /// > 0.
+    pub fn per_joint(arm: A, rates: SVector<T, N>, h: T) -> Result<Self, Error> {
+        require_each("c", &rates, require_positive)?;
         let h = check_sample_time(h)?;
+        let fastest = rates.iter().fold(T::zero(), |m, &c| m.max(c));
         Ok(Self {
             arm,
-            c,
+            rates,
+            fastest,
             h,
-            nominal: MomentumPeriod::new(c, h),
+            nominal: MomentumPeriod::new(&rates, h),
         })
     }
 
-    /// The rate c, 1/s: the error decays as e^(−ct).
-    pub fn rate(&self) -> T {
-        self.c
+    /// The rates c_i, 1/s: joint i's error decays as e^(−c_i t).
+    pub fn rates(&self) -> &SVector<T, N> {
+        &self.rates
     }
 }
 
@@ -179,12 +201,13 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Momentum<T, A, N>
                 let period = if h == self.h {
                     &self.nominal
                 } else {
-                    other = MomentumPeriod::new(self.c, h);
+                    other = MomentumPeriod::new(&self.rates, h);
                     &other
                 };
                 let brought_in = (now.momentum - last.momentum) - sample.u * h
                     + (now.drift + last.drift) * period.half_h;
-                state.estimate * period.decay + brought_in * period.weight
+                state.estimate.component_mul(&period.decay)
+                    + brought_in.component_mul(&period.weight)
             }
         };
         Ok(Update {
@@ -192,12 +215,12 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Momentum<T, A, N>
                 estimate,
                 last: Some(now),
             },
-            lambda_h: self.c * h,
+            lambda_h: self.fastest * h,
         })
     }
 
     fn max_error_eigenvalue(&self) -> T {
-        self.c
+        self.fastest
     }
 }
 
@@ -212,6 +235,15 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, Momentum<T, A, N>, N> 
     /// As [`Momentum::new`].
     pub fn momentum(arm: A, c: T, h: T) -> Result<Self, Error> {
         Ok(Self::from_design(Momentum::new(arm, c, h)?))
+    }
+
+    /// The momentum observer with a rate per joint; see
+    /// [`Momentum::per_joint`].
+    ///
+    /// # Errors
+    /// As [`Momentum::per_joint`].
+    pub fn momentum_per_joint(arm: A, rates: SVector<T, N>, h: T) -> Result<Self, Error> {
+        Ok(Self::from_design(Momentum::per_joint(arm, rates, h)?))
     }
 
     /// A state from its parts, as [`ObserverState::estimate`],
