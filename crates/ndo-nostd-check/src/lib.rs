@@ -36,7 +36,11 @@ fn two_link_observers<T: Scalar>() -> Option<T> {
     let arm = TwoLinkArm::<T>::default();
     let mut sum = T::zero();
     for method in Method::ALL {
-        let c = if method.is_unconditionally_stable() { 50.0 } else { 0.5 };
+        let c = if method.is_unconditionally_stable() {
+            50.0
+        } else {
+            0.5
+        };
         let mut obs = TwoLinkObserver::paper(arm, T::of(c), T::of(1e-3), method).ok()?;
         let theta = Vector2::new(T::of(0.1), T::of(-0.2));
         let dtheta = Vector2::new(T::of(0.5), T::of(0.3));
@@ -52,7 +56,8 @@ fn two_link_observers<T: Scalar>() -> Option<T> {
 /// A 3-joint arm (z, y, y axes, 0.3 m links of 1 kg) and Chen's observer on
 /// it with Y = c I, foh and rk4.
 fn serial_arm<T: Scalar>() -> Option<T> {
-    let link = |z: f64| Transform::from_xyz_rpy(Vector3::new(0.0, 0.0, z).map(T::of), Vector3::zeros());
+    let link =
+        |z: f64| Transform::from_xyz_rpy(Vector3::new(0.0, 0.0, z).map(T::of), Vector3::zeros());
     let joints = [
         Joint::revolute(link(0.0).ok()?, Vector3::z()),
         Joint::revolute(link(0.3).ok()?, Vector3::y()),
@@ -80,7 +85,10 @@ fn serial_arm<T: Scalar>() -> Option<T> {
 /// Both low-pass filters on a step of the velocity.
 fn filters<T: Scalar>() -> Option<T> {
     let mut sum = T::zero();
-    for spec in [LowPassSpec::FirstOrder(T::of(20.0)), LowPassSpec::Butterworth(T::of(20.0))] {
+    for spec in [
+        LowPassSpec::FirstOrder(T::of(20.0)),
+        LowPassSpec::Butterworth(T::of(20.0)),
+    ] {
         let mut f = LowPass::<T, 2>::new(spec, T::of(1e-3)).ok()?;
         for _ in 0..10 {
             sum += f.process(Vector2::new(T::one(), -T::one()))[0];
