@@ -69,7 +69,8 @@ pub use model::{
 pub use numerics::expm;
 pub use observer::{
     BasicObserver, Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, Design,
-    DesignState, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, LogRow, Method, Momentum,
+    DesignState, DisturbanceModel, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, Kalman,
+    KalmanNoise, KalmanObserver, KalmanSample, KalmanState, LogRow, Method, Momentum,
     MomentumObserver, MomentumSample, MomentumState, Observer, ObserverState, PAPER_GAIN, RowError,
     Sample, StabilityLimit, UnknownMethod, Update, stability_limit,
 };

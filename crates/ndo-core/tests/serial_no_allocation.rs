@@ -5,7 +5,10 @@
 mod panda;
 
 use ndo_core::nalgebra::{SMatrix, SVector};
-use ndo_core::{Arm, ChenObserver, Gain, MomentumObserver, Scalar, SerialArm};
+use ndo_core::{
+    Arm, ChenObserver, DisturbanceModel, Gain, KalmanNoise, KalmanObserver, MomentumObserver,
+    Scalar, SerialArm,
+};
 
 use ndo_alloc_count::allocations_of;
 
@@ -121,5 +124,32 @@ fn a_momentum_observer_on_the_chain_does_not_allocate() {
         }
     });
     assert_eq!(n, 0, "{n} allocations in {CALLS} momentum-observer steps");
+    assert!(sink.is_finite());
+}
+
+#[test]
+fn a_kalman_filter_on_the_chain_does_not_allocate() {
+    let arm = panda::panda::<f64>();
+    let reference = arm.reference_configuration();
+    let noise = KalmanNoise {
+        velocity_noise: SVector::repeat(0.01),
+        disturbance_rate: SVector::repeat(20.0),
+        model: DisturbanceModel::IntegratedRandomWalk,
+    };
+    let mut obs = KalmanObserver::kalman(arm, noise, reference, 1e-3).unwrap();
+    let mut sink = 0.0;
+    let n = allocations_of(|| {
+        for k in 0..CALLS {
+            let (q, dq) = state::<f64>(k);
+            // An irregular period every tenth sample: the covariance is carried.
+            let d = if k % 10 == 9 {
+                obs.step_dt(q, dq, dq, 1.5e-3)
+            } else {
+                obs.step(q, dq, dq)
+            };
+            sink += d.unwrap()[0];
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations in {CALLS} Kalman-filter steps");
     assert!(sink.is_finite());
 }

@@ -130,6 +130,13 @@ pub trait Arm<T: Scalar, const N: usize> {
         T::of(N as f64).sqrt() / self.inertia_bounds().lower
     }
 
+    /// A configuration to stand for the whole range where one must, e.g. the
+    /// Kalman filter's measurement noise M R M: the arm's zero, moved into
+    /// its position limits. The default is q = 0.
+    fn reference_configuration(&self) -> SVector<T, N> {
+        SVector::zeros()
+    }
+
     /// Visits configurations that cover the whole range of M(q) exactly, for
     /// arms whose inertia depends on so few coordinates that they can be
     /// swept (the planar two-link arm: θ2 from 0 to π), and returns `true`;

@@ -1,6 +1,6 @@
 //! Numerical building blocks, internal to the crate: small-matrix
-//! exponentials and spectra, Cholesky factors, bracketing, the Halton
-//! sequence and a sin/cos pair for joint angles.
+//! exponentials and spectra, Cholesky factors, a Riccati solver,
+//! bracketing, the Halton sequence and a sin/cos pair for joint angles.
 
 pub(crate) mod bisect;
 pub(crate) mod cholesky;
@@ -10,5 +10,6 @@ pub(crate) mod matrix_exp;
 
 pub use matrix_exp::expm;
 pub(crate) mod pade;
+pub(crate) mod riccati;
 pub(crate) mod sin_cos;
 pub(crate) mod symmetric_eigen;

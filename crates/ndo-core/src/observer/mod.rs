@@ -1,6 +1,6 @@
 //! Disturbance observers: the interface they share, the guard every one runs
-//! under, and the designs (Chen's observer, the momentum observer, and the
-//! basic observer (3) for reference).
+//! under, and the designs (Chen's observer, the momentum observer, the
+//! disturbance Kalman filter, and the basic observer (3) for reference).
 
 mod basic;
 mod chen;
@@ -10,6 +10,7 @@ mod gain;
 mod guard;
 mod guarded;
 mod health;
+mod kalman;
 mod log;
 mod method;
 mod momentum;
@@ -23,6 +24,9 @@ pub use gain::Gain;
 pub use guard::{FaultPolicy, Guard};
 pub use guarded::{Observer, ObserverState};
 pub use health::Health;
+pub use kalman::{
+    DisturbanceModel, Kalman, KalmanNoise, KalmanObserver, KalmanSample, KalmanState,
+};
 pub use log::{LogRow, RowError};
 pub use method::{Method, UnknownMethod};
 pub use momentum::{Momentum, MomentumObserver, MomentumSample, MomentumState};

@@ -422,6 +422,14 @@ impl<T: Scalar, const N: usize> Arm<T, N> for SerialArm<T, N> {
         self.bounds
     }
 
+    /// q = 0, with each joint outside its limits moved to the nearer one.
+    fn reference_configuration(&self) -> SVector<T, N> {
+        SVector::from_fn(|i, _| {
+            let l = &self.limits()[i];
+            T::zero().max(l.lower).min(l.upper)
+        })
+    }
+
     /// 1.25 times the largest ‖M(q)⁻¹‖₁ over the configurations sampled for
     /// [`Arm::inertia_bounds`]: sampled, not rigorous.
     fn inverse_inertia_norm_bound(&self) -> T {
