@@ -252,3 +252,78 @@ class PinocchioMomentumExact:
             self.d = math.exp(-self.c * h) * self.d - math.expm1(-self.c * h) * brought_in / h
         self.last = (p, beta)
         return self.d.copy()
+
+
+class PinocchioKalman:
+    """ndo's disturbance Kalman filter (docs/theory.md §13) written directly on the
+    whole 2N- or 3N-state system with Pinocchio's M, C and g and SciPy: Van Loan's
+    discretization by scipy.linalg.expm of the block matrix, the steady-state gain
+    from scipy.linalg.solve_discrete_are, and the covariance carried through any
+    period other than the nominal one. None of ndo's decoupling into channels or its
+    closed forms is used, so it checks them."""
+
+    def __init__(self, model, velocity_noise, disturbance_rate, h, integrated, reference):
+        import pinocchio as pin
+        import scipy.linalg as sl
+
+        self.pin, self.sl = pin, sl
+        self.model, self.data = model, model.createData()
+        self.inertia = full_crba(pin, model, self.data)
+        n = model.nv
+        self.n, self.m = n, 3 if integrated else 2
+        self.h = h
+        self.w = np.diag(np.broadcast_to(np.asarray(disturbance_rate, float), n) ** 2)
+        big_m = self.inertia(np.asarray(reference, float))
+        sv = np.broadcast_to(np.asarray(velocity_noise, float), n)
+        self.r = big_m @ np.diag(sv**2) @ big_m
+        self.hm = np.hstack([np.eye(n), np.zeros((n, n * (self.m - 1)))])
+        phi, q = self.discretize(h)
+        x = sl.solve_discrete_are(phi.T, self.hm.T, q, self.r)
+        gain = x @ self.hm.T @ np.linalg.inv(self.hm @ x @ self.hm.T + self.r)
+        self.steady_posterior = x - gain @ self.hm @ x
+        self.covariance = None
+        self.x = np.zeros(n * self.m)
+        self.last = None
+
+    def discretize(self, h):
+        """Φ and Q for a period h: Van Loan (1978) on [[−F, G W Gᵀ], [0, Fᵀ]] h."""
+        n, m = self.n, self.m
+        f = np.zeros((n * m, n * m))
+        for j in range(m - 1):
+            f[j * n : (j + 1) * n, (j + 1) * n : (j + 2) * n] = np.eye(n)
+        g = np.zeros((n * m, n))
+        g[(m - 1) * n :, :] = np.eye(n)
+        block = np.zeros((2 * n * m, 2 * n * m))
+        block[: n * m, : n * m] = -f
+        block[: n * m, n * m :] = g @ self.w @ g.T
+        block[n * m :, n * m :] = f.T
+        e = self.sl.expm(block * h)
+        phi = e[n * m :, n * m :].T
+        return phi, phi @ e[: n * m, n * m :]
+
+    def drift(self, q, dq):
+        pin, model, data = self.pin, self.model, self.data
+        ct_dq = pin.computeCoriolisMatrix(model, data, q, dq).T @ dq
+        return pin.computeGeneralizedGravity(model, data, q) - ct_dq
+
+    def step(self, q, dq, u, h=None):
+        h = self.h if h is None else h
+        q, dq, u = np.asarray(q, float), np.asarray(dq, float), np.asarray(u, float)
+        n = self.n
+        p, beta = self.inertia(q) @ dq, self.drift(q, dq)
+        if self.last is None:
+            self.x[:n] = p
+        else:
+            phi, qn = self.discretize(h)
+            prior_x = phi @ self.x
+            prior_x[:n] += h * u - 0.5 * h * (beta + self.last)
+            start = self.steady_posterior if self.covariance is None else self.covariance
+            prior = phi @ start @ phi.T + qn
+            gain = prior @ self.hm.T @ np.linalg.inv(self.hm @ prior @ self.hm.T + self.r)
+            if h == self.h and self.covariance is None:
+                self.covariance = None
+            else:
+                self.covariance = prior - gain @ self.hm @ prior
+            self.x = prior_x + gain @ (p - prior_x[:n])
+        self.last = beta
+        return self.x[n : 2 * n].copy()

@@ -230,17 +230,19 @@ def test_setstate_validates_everything_it_restores():
     obs = observer()
     obs.run(*motion(10))
     good = _state(obs)
-    estimate, last, health, u = good
+    estimate, last, health, u, filter = good
+    assert filter is None  # only the Kalman filter has a state of its own
     bad = {
-        "nan estimate": ((math.nan, 0.0), last, health, u),
-        "huge estimate": ((1e300, 0.0), last, health, u),
-        "inf theta": (estimate, ((math.inf, 0.0), last[1]), health, u),
-        "overflowing G": (estimate, ((0.1, 0.5), (1e200, 0.0)), health, u),
-        "nan input": (estimate, last, health, (math.nan, 0.0)),
-        "held > rejected": (estimate, last, (10, 0, 1, 0, 0, 1.0), u),
-        "uncertified > accepted": (estimate, last, (1, 0, 0, 2, 0, 1.0), u),
-        "negative lambda h": (estimate, last, (10, 0, 0, 0, 0, -1.0), u),
-        "nan lambda h": (estimate, last, (10, 0, 0, 0, 0, math.nan), u),
+        "nan estimate": ((math.nan, 0.0), last, health, u, None),
+        "huge estimate": ((1e300, 0.0), last, health, u, None),
+        "inf theta": (estimate, ((math.inf, 0.0), last[1]), health, u, None),
+        "overflowing G": (estimate, ((0.1, 0.5), (1e200, 0.0)), health, u, None),
+        "nan input": (estimate, last, health, (math.nan, 0.0), None),
+        "held > rejected": (estimate, last, (10, 0, 1, 0, 0, 1.0), u, None),
+        "uncertified > accepted": (estimate, last, (1, 0, 0, 2, 0, 1.0), u, None),
+        "negative lambda h": (estimate, last, (10, 0, 0, 0, 0, -1.0), u, None),
+        "nan lambda h": (estimate, last, (10, 0, 0, 0, 0, math.nan), u, None),
+        "a Kalman filter's state": (estimate, last, health, u, ([0.0] * 2, [0.0] * 2, None)),
     }
     for name, state in bad.items():
         target = observer()
@@ -250,14 +252,18 @@ def test_setstate_validates_everything_it_restores():
         assert _state(target) == before, name
     restored = pickle.loads(pickle.dumps(obs))
     assert _state(restored) == good
+    # A pickle from before the Kalman filter (four parts) still loads.
+    legacy = observer()
+    legacy.__setstate__(good[:4])
+    assert _state(legacy) == good
 
 
 def test_health_counters_saturate():
     obs = observer(on_fault="hold")
     obs.step((0.1, 0.2), (0.3, 0.4), (0.0, 0.0))
-    estimate, last, _, u = _state(obs)
+    estimate, last, _, u, _ = _state(obs)
     top = 2**64 - 1
-    obs.__setstate__((estimate, last, (top - 1, top - 1, top - 1, 0, 0, 1.0), u))
+    obs.__setstate__((estimate, last, (top - 1, top - 1, top - 1, 0, 0, 1.0), u, None))
     for _ in range(3):
         obs.step((0.1, 0.2), (0.3, 0.4), (0.0, 0.0))
         obs.step((math.nan, 0.2), (0.3, 0.4), (0.0, 0.0))

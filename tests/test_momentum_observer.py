@@ -153,8 +153,10 @@ def test_arguments_it_cannot_take_are_refused_by_name(kwargs, name):
 
 
 def test_an_unknown_observer_is_refused_with_the_choices():
-    with pytest.raises(ndo.ParameterError, match=r'observer = "kalman".*"chen", "momentum"'):
-        ndo.Observer(ndo.TwoLinkArm.default(), observer="kalman")
+    with pytest.raises(
+        ndo.ParameterError, match=r'observer = "luenberger".*"chen", "momentum", "kalman"'
+    ):
+        ndo.Observer(ndo.TwoLinkArm.default(), observer="luenberger")
 
 
 def test_a_rejected_sample_leaves_it_as_it_was_and_hold_holds():

@@ -396,6 +396,17 @@ class Observer:
     c may give one value per joint: Y = diag(c) for Chen's observer, and
     joint i's own rate c_i for the momentum observer.
 
+    observer="kalman" is the disturbance Kalman filter on the momentum
+    dynamics: d a random walk (disturbance="random_walk", the default) or an
+    integrated random walk, weighed against the velocity noise. It takes
+    velocity_noise (RMS on θ̇, rad/s; ndo.noise_level measures it) and
+    disturbance_rate (σ_w: d wanders by σ_w √t, N·m/√s; for the integrated
+    random walk its rate does), each one value or one per joint, and
+    reference, the configuration at which the measurement noise M R M is
+    taken (default: zero, moved into the joint limits). It takes no c,
+    method, gain or certified_dtheta2_max; its steady-state gain is
+    computed once, and an irregular period gets an exact Kalman step.
+
     method is the discretization: "foh" (exact with a first-order hold, the
     default, stable for every dt), "zoh" (exact with everything held: stable
     but biased by about (dt/2) Y θ̈), "rk4" and "euler" (explicit; refused
@@ -423,7 +434,7 @@ class Observer:
         method: _Method | None = None,
         d0: _Pair | None = None,
         *,
-        observer: Literal["chen", "momentum"] = "chen",
+        observer: Literal["chen", "momentum", "kalman"] = "chen",
         gain: npt.ArrayLike | None = None,
         dtheta_max: _Pair | None = None,
         u_max: _Pair | None = None,
@@ -431,6 +442,10 @@ class Observer:
         certified_dtheta2_max: float | None = None,
         saturation: _Pair | None = None,
         on_fault: Literal["raise", "hold"] = "raise",
+        velocity_noise: float | Sequence[float] | None = None,
+        disturbance_rate: float | Sequence[float] | None = None,
+        disturbance: Literal["random_walk", "integrated_random_walk"] | None = None,
+        reference: Sequence[float] | None = None,
     ) -> Self: ...
     @property
     def health(self) -> Health:
@@ -446,10 +461,23 @@ class Observer:
     @property
     def gain(self) -> _Matrix:
         """The gain matrix Y, shape (N, N); ParameterError for the momentum
-        observer, which has none."""
+        observer and the Kalman filter, which have none."""
     @property
-    def observer(self) -> Literal["chen", "momentum"]:
+    def observer(self) -> Literal["chen", "momentum", "kalman"]:
         """Which observer this is."""
+    @property
+    def velocity_noise(self) -> tuple[float, ...] | None:
+        """The Kalman filter's σ_v per joint, rad/s; None for the others."""
+    @property
+    def disturbance_rate(self) -> tuple[float, ...] | None:
+        """The Kalman filter's σ_w per joint; None for the others."""
+    @property
+    def disturbance(self) -> Literal["random_walk", "integrated_random_walk"] | None:
+        """The Kalman filter's model of d; None for the others."""
+    @property
+    def reference(self) -> tuple[float, ...] | None:
+        """Where the Kalman filter takes its measurement noise, rad; None
+        for the others."""
     def __copy__(self) -> Observer: ...
     def __deepcopy__(self, memo: object, /) -> Observer: ...
     def __reduce__(self) -> tuple[object, ...]: ...
@@ -498,18 +526,20 @@ class Observer:
     def c(self) -> float | tuple[float, ...] | None:
         """The gain c: one number, one per joint (Y = diag(c) for Chen's
         observer, a rate per joint for the momentum observer), or None when
-        the observer was given a whole matrix Y."""
+        the observer was given a whole matrix Y, and for the Kalman filter."""
     @property
     def dt(self) -> float: ...
     @property
     def method(self) -> _Method | Literal["exact"]:
-        """Chen's discretization, or "exact" for the momentum observer."""
+        """Chen's discretization, or "exact" for the momentum observer and
+        the Kalman filter."""
     @property
     def arm(self) -> _Arm: ...
     @property
     def max_stable_dt(self) -> float | None:
         """The method's largest stable sample time at this gain; None for
-        foh, zoh and the momentum observer, which are stable for every dt."""
+        foh, zoh, the momentum observer and the Kalman filter, which are
+        stable for every dt."""
     @property
     def max_error_gain_eigenvalue(self) -> float:
         """Largest |λ(L(θ))| over the arm's configurations, 1/s."""

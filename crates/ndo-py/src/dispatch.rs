@@ -4,22 +4,23 @@
 //! compile time; Python has one `Observer` class. [`AnyArm`] and
 //! [`AnyObserver`] hold one variant per supported (arm, N): the paper's
 //! two-link arm and serial chains of 1 to [`MAX_JOINTS`] joints, and for
-//! observers one per design (Chen's, the momentum observer) on each.
+//! observers one per design (Chen's, the momentum observer, the Kalman
+//! filter) on each.
 //! `with_observer!` / `with_arm!`
 //! run the same code on whichever variant a value holds, with N as a
 //! constant, so that every method is written once. The list of joint counts
 //! is written once too, in the `dispatch!` invocation below.
 
-use ndo_core::{ChenObserver, MomentumObserver, SerialArm, TwoLinkArm};
+use ndo_core::{ChenObserver, KalmanObserver, MomentumObserver, SerialArm, TwoLinkArm};
 
 use crate::errors::{NdoResult, parameter};
-use crate::observer::{ChenSettings, GainSpec, ObserverSettings};
+use crate::observer::{ChenSettings, GainSpec, KalmanSettings, ObserverSettings};
 
 /// Generates the enums, their dispatch macros and the constructors from one
 /// list of (variant, joint count). `$d` is a literal `$`, passed in so that
 /// the generated macros can have metavariables of their own.
 macro_rules! dispatch {
-    ($d:tt; $($variant:ident / $momentum:ident = $n:literal),+ $(,)?) => {
+    ($d:tt; $($variant:ident / $momentum:ident / $kalman:ident = $n:literal),+ $(,)?) => {
         /// The most joints a Python arm may have.
         pub const MAX_JOINTS: usize = { let mut m = 0; $(if $n > m { m = $n; })+ m };
 
@@ -37,7 +38,8 @@ macro_rules! dispatch {
             )+
         }
 
-        /// Chen's observer or the momentum observer on any [`AnyArm`].
+        /// Chen's observer, the momentum observer or the Kalman filter on any
+        /// [`AnyArm`].
         #[allow(clippy::large_enum_variant)]
         #[derive(Debug, Clone)]
         pub enum AnyObserver {
@@ -52,6 +54,12 @@ macro_rules! dispatch {
             $(
                 #[doc = concat!("The momentum observer, on a serial chain of ", stringify!($n), " joints.")]
                 $momentum(MomentumObserver<f64, SerialArm<f64, $n>, $n>),
+            )+
+            /// The Kalman filter, on the two-link arm.
+            KalmanTwoLink(KalmanObserver<f64, TwoLinkArm<f64>, 2>),
+            $(
+                #[doc = concat!("The Kalman filter, on a serial chain of ", stringify!($n), " joints.")]
+                $kalman(KalmanObserver<f64, SerialArm<f64, $n>, $n>),
             )+
         }
 
@@ -142,6 +150,16 @@ macro_rules! dispatch {
                             $crate::dispatch::AnyObserver::$momentum($d o),
                         ) => $d body,
                     )+
+                    (
+                        $crate::dispatch::AnyArm::TwoLink($d a),
+                        $crate::dispatch::AnyObserver::KalmanTwoLink($d o),
+                    ) => $d body,
+                    $(
+                        (
+                            $crate::dispatch::AnyArm::$variant($d a),
+                            $crate::dispatch::AnyObserver::$kalman($d o),
+                        ) => $d body,
+                    )+
                     ($d a, $d o) => $d otherwise(($d a, $d o)),
                 }
             };
@@ -178,6 +196,18 @@ macro_rules! dispatch {
                             $d body
                         }
                     )+
+                    $crate::dispatch::AnyObserver::KalmanTwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$kalman($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
                 }
             };
         }
@@ -206,6 +236,29 @@ macro_rules! dispatch {
         }
         pub(crate) use with_chen;
 
+        /// `with_kalman!(value, o, N => body, otherwise)`: as `with_observer!`
+        /// for the Kalman filter; `otherwise` for any other design.
+        macro_rules! with_kalman {
+            ($d value:expr, $d o:ident, $d n:ident => $d body:expr, $d otherwise:expr) => {
+                match $d value {
+                    $crate::dispatch::AnyObserver::KalmanTwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$kalman($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                    _ => $d otherwise,
+                }
+            };
+        }
+        pub(crate) use with_kalman;
+
         impl AnyObserver {
             /// The arm, as Python sees it.
             pub fn arm(&self) -> AnyArm {
@@ -214,6 +267,8 @@ macro_rules! dispatch {
                     $(AnyObserver::$variant(o) => AnyArm::$variant(o.arm().clone()),)+
                     AnyObserver::MomentumTwoLink(o) => AnyArm::TwoLink(*o.arm()),
                     $(AnyObserver::$momentum(o) => AnyArm::$variant(o.arm().clone()),)+
+                    AnyObserver::KalmanTwoLink(o) => AnyArm::TwoLink(*o.arm()),
+                    $(AnyObserver::$kalman(o) => AnyArm::$variant(o.arm().clone()),)+
                 }
             }
 
@@ -230,6 +285,18 @@ macro_rules! dispatch {
                 Ok(match arm {
                     AnyArm::TwoLink(a) => AnyObserver::MomentumTwoLink(settings.momentum(a, c)?),
                     $(AnyArm::$variant(a) => AnyObserver::$momentum(settings.momentum(a, c)?),)+
+                })
+            }
+
+            /// The Kalman filter on `arm` with `kalman` and `settings`.
+            pub fn kalman(
+                arm: AnyArm,
+                kalman: &KalmanSettings<'_, '_>,
+                settings: &ObserverSettings<'_, '_>,
+            ) -> NdoResult<Self> {
+                Ok(match arm {
+                    AnyArm::TwoLink(a) => AnyObserver::KalmanTwoLink(settings.kalman(a, kalman)?),
+                    $(AnyArm::$variant(a) => AnyObserver::$kalman(settings.kalman(a, kalman)?),)+
                 })
             }
         }
@@ -260,13 +327,13 @@ macro_rules! dispatch {
 }
 
 dispatch!($;
-    Serial1 / MomentumSerial1 = 1,
-    Serial2 / MomentumSerial2 = 2,
-    Serial3 / MomentumSerial3 = 3,
-    Serial4 / MomentumSerial4 = 4,
-    Serial5 / MomentumSerial5 = 5,
-    Serial6 / MomentumSerial6 = 6,
-    Serial7 / MomentumSerial7 = 7,
+    Serial1 / MomentumSerial1 / KalmanSerial1 = 1,
+    Serial2 / MomentumSerial2 / KalmanSerial2 = 2,
+    Serial3 / MomentumSerial3 / KalmanSerial3 = 3,
+    Serial4 / MomentumSerial4 / KalmanSerial4 = 4,
+    Serial5 / MomentumSerial5 / KalmanSerial5 = 5,
+    Serial6 / MomentumSerial6 / KalmanSerial6 = 6,
+    Serial7 / MomentumSerial7 / KalmanSerial7 = 7,
 );
 
 impl AnyArm {
@@ -282,13 +349,19 @@ impl AnyObserver {
         with_observer!(self, _o, N => N)
     }
 
-    /// Which observer it is: "chen" or "momentum".
+    /// Which observer it is: "chen", "momentum" or "kalman".
     pub fn kind(&self) -> &'static str {
-        with_chen!(self, _o, N => "chen", "momentum")
+        with_chen!(
+            self,
+            _o,
+            N => "chen",
+            with_kalman!(self, _o, N => "kalman", "momentum")
+        )
     }
 
     /// How it is discretized: Chen's method ("foh", "zoh", "rk4", "euler"),
-    /// or "exact" for the momentum observer (its only form).
+    /// or "exact" for the momentum observer and the Kalman filter (their
+    /// only form).
     pub fn method_name(&self) -> &'static str {
         with_chen!(self, o, N => o.method().name(), "exact")
     }

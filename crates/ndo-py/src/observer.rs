@@ -1,12 +1,13 @@
-//! `ndo.Observer`: Chen's observer or the momentum observer on any arm, one
-//! class for every design and joint count.
+//! `ndo.Observer`: Chen's observer, the momentum observer or the Kalman
+//! filter on any arm, one class for every design and joint count.
 
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
+use ndo_core::nalgebra::Matrix3;
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
-    ChenObserver, DEFAULT_SAMPLE_TIME, FaultPolicy, Gain, Guard, Health, LogRow, Method,
-    MomentumObserver, PAPER_GAIN,
+    ChenObserver, DEFAULT_SAMPLE_TIME, DisturbanceModel, FaultPolicy, Gain, Guard, Health,
+    KalmanNoise, KalmanObserver, LogRow, Method, MomentumObserver, PAPER_GAIN,
 };
 use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -18,7 +19,7 @@ use crate::convert::{
     vector,
 };
 use crate::dispatch::AnyObserver;
-use crate::dispatch::{with_arm, with_chen, with_observer};
+use crate::dispatch::{with_arm, with_chen, with_kalman, with_observer};
 use crate::errors::{NdoResult, in_use, input, parameter};
 use crate::health::PyHealth;
 
@@ -57,7 +58,7 @@ pub fn policy(name: &str) -> PyResult<FaultPolicy> {
 }
 
 /// The observers `Observer(observer=...)` accepts.
-const OBSERVERS: [&str; 2] = ["chen", "momentum"];
+const OBSERVERS: [&str; 3] = ["chen", "momentum", "kalman"];
 
 /// Checks an observer name, naming the argument on failure.
 fn observer_kind(name: &str) -> PyResult<&'static str> {
@@ -85,6 +86,41 @@ fn chen_only(name: &'static str, why: &str) -> PyErr {
     )
 }
 
+/// Refuses an argument that the Kalman filter does not take.
+fn not_kalman(name: &'static str, why: &str) -> PyErr {
+    parameter(
+        name,
+        format!("{name} does not apply to the Kalman filter: {why}"),
+    )
+}
+
+/// Refuses an argument that only the Kalman filter takes.
+fn kalman_only(name: &'static str, observer: &str) -> PyErr {
+    parameter(
+        name,
+        format!(
+            "{name} applies to the Kalman filter (observer=\"kalman\"), not observer={observer:?}"
+        ),
+    )
+}
+
+/// Parses a disturbance model name, naming the argument on failure.
+fn disturbance_model(name: &str) -> PyResult<DisturbanceModel> {
+    DisturbanceModel::from_name(name).ok_or_else(|| {
+        let names: Vec<String> = DisturbanceModel::ALL
+            .iter()
+            .map(|m| format!("{:?}", m.name()))
+            .collect();
+        parameter(
+            "disturbance",
+            format!(
+                "disturbance = {name:?} is invalid: expected {}",
+                names.join(" or ")
+            ),
+        )
+    })
+}
+
 /// The gain as given: the scalar c (Y = the arm's default shape times c) or
 /// the whole matrix Y.
 #[derive(Debug, Clone)]
@@ -97,6 +133,8 @@ pub enum GainSpec {
     PerJoint(Vec<f64>),
     /// Y itself, row-major.
     Matrix(Vec<f64>),
+    /// No gain: the Kalman filter's gains come from its noise.
+    FromNoise,
 }
 
 /// c as given: one number, or one per joint of `arm` (checked against
@@ -117,6 +155,9 @@ fn gain_of<const N: usize>(spec: &GainSpec, two_link: bool) -> NdoResult<Gain<f6
         GainSpec::Scale(c) => Gain::scaled_identity(*c)?,
         GainSpec::PerJoint(c) => Gain::diagonal(SVector::from_column_slice(c))?,
         GainSpec::Matrix(y) => Gain::new(SMatrix::from_row_slice(y))?,
+        GainSpec::FromNoise => {
+            return Err(parameter("c", "Chen's observer needs a gain c or Y".to_owned()).into());
+        }
     })
 }
 
@@ -187,13 +228,18 @@ pub struct PyObserver {
 /// The health record's counters, as pickled: accepted, rejected, held,
 /// uncertified, saturated, max λh.
 type HealthState = (u64, u64, u64, u64, u64, f64);
+/// The Kalman filter's own state, as pickled: P̂, ḋ̂, and the covariance
+/// (9 values a joint, row-major per joint) when off the steady state.
+type KalmanPickle = (Vec<f64>, Vec<f64>, Option<Vec<f64>>);
 /// The observer's state, as pickled: estimate, last (θ, θ̇) if any, health,
-/// and the input applied since the last sample if known.
+/// the input applied since the last sample if known, and the Kalman
+/// filter's own state (None for the other observers).
 type ObserverPickle = (
     Vec<f64>,
     Option<(Vec<f64>, Vec<f64>)>,
     HealthState,
     Option<Vec<f64>>,
+    Option<KalmanPickle>,
 );
 
 impl PyObserver {
@@ -231,7 +277,8 @@ impl PyObserver {
     #[pyo3(signature = (
         arm, c=None, dt=None, method=None, d0=None, *, observer="chen", gain=None,
         dtheta_max=None, u_max=None, dt_ratio_max=None, certified_dtheta2_max=None,
-        saturation=None, on_fault="raise"
+        saturation=None, on_fault="raise", velocity_noise=None, disturbance_rate=None,
+        disturbance=None, reference=None
     ))]
     fn new(
         arm: &Bound<'_, PyAny>,
@@ -247,8 +294,26 @@ impl PyObserver {
         certified_dtheta2_max: Option<f64>,
         saturation: Option<&Bound<'_, PyAny>>,
         on_fault: &str,
+        velocity_noise: Option<&Bound<'_, PyAny>>,
+        disturbance_rate: Option<&Bound<'_, PyAny>>,
+        disturbance: Option<&str>,
+        reference: Option<&Bound<'_, PyAny>>,
     ) -> NdoResult<Self> {
         let kind = observer_kind(observer)?;
+        let velocity_noise = velocity_noise.filter(|v| !v.is_none());
+        let disturbance_rate = disturbance_rate.filter(|v| !v.is_none());
+        let reference = reference.filter(|v| !v.is_none());
+        if kind != "kalman" {
+            let given = [
+                ("velocity_noise", velocity_noise.is_some()),
+                ("disturbance_rate", disturbance_rate.is_some()),
+                ("disturbance", disturbance.is_some()),
+                ("reference", reference.is_some()),
+            ];
+            if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
+                return Err(kalman_only(name, kind).into());
+            }
+        }
         let policy = policy(on_fault)?;
         let dt = dt.unwrap_or(DEFAULT_SAMPLE_TIME);
         let arm_object = arm.clone().unbind();
@@ -266,6 +331,55 @@ impl PyObserver {
             saturation,
             policy,
         };
+        if kind == "kalman" {
+            let refused = [
+                (
+                    "c",
+                    c.is_some(),
+                    "its gains come from velocity_noise and disturbance_rate",
+                ),
+                (
+                    "gain",
+                    gain.filter(|g| !g.is_none()).is_some(),
+                    "its gains come from the noise",
+                ),
+                (
+                    "method",
+                    method.is_some(),
+                    "its one discretization is exact for every dt",
+                ),
+                (
+                    "certified_dtheta2_max",
+                    certified_dtheta2_max.is_some(),
+                    "it is stable at every velocity and every dt",
+                ),
+            ];
+            if let Some((name, _, why)) = refused.iter().find(|(_, g, _)| *g) {
+                return Err(not_kalman(name, why).into());
+            }
+            let settings = KalmanSettings {
+                velocity_noise: velocity_noise.ok_or_else(|| {
+                    parameter(
+                        "velocity_noise",
+                        "the Kalman filter needs velocity_noise, the RMS noise on dtheta in rad/s \
+                         (ndo.noise_level measures it from a log)"
+                            .to_owned(),
+                    )
+                })?,
+                disturbance_rate: disturbance_rate.ok_or_else(|| {
+                    parameter(
+                        "disturbance_rate",
+                        "the Kalman filter needs disturbance_rate, how fast d may change \
+                         (N·m/√s for the random walk)"
+                            .to_owned(),
+                    )
+                })?,
+                model: disturbance_model(disturbance.unwrap_or("random_walk"))?,
+                reference,
+            };
+            let inner = AnyObserver::kalman(arm, &settings, &common)?;
+            return Ok(Self::from_inner(inner, GainSpec::FromNoise, arm_object));
+        }
         if kind == "momentum" {
             let gain = gain.filter(|g| !g.is_none());
             if gain.is_some() {
@@ -387,6 +501,7 @@ impl PyObserver {
                     kwargs.set_item("gain", rows)?;
                     py.None().into_bound(py)
                 }
+                GainSpec::FromNoise => py.None().into_bound(py),
             };
             let args = PyTuple::new(
                 py,
@@ -414,9 +529,29 @@ impl PyObserver {
                     h.max_lambda_h,
                 ),
                 state.input().map(|u| u.as_slice().to_vec()),
+                None,
             );
             (args, pickled)
         });
+        let pickled = with_kalman!(&inner, o, N => {
+            let k = o.design();
+            let noise = k.noise();
+            kwargs.set_item("velocity_noise", noise.velocity_noise.as_slice().to_vec())?;
+            kwargs.set_item("disturbance_rate", noise.disturbance_rate.as_slice().to_vec())?;
+            kwargs.set_item("disturbance", noise.model.name())?;
+            kwargs.set_item("reference", k.reference().as_slice().to_vec())?;
+            let state = o.state();
+            let filter = state.design();
+            let covariance = filter
+                .covariance()
+                .map(|c| c.iter().flat_map(|m| m.transpose().as_slice().to_vec()).collect());
+            let (e, last, h, u, _) = pickled;
+            (e, last, h, u, Some((
+                filter.momentum().as_slice().to_vec(),
+                filter.rate().as_slice().to_vec(),
+                covariance,
+            )))
+        }, pickled);
         let rebuild = py.import("ndo._ndo")?.getattr("_rebuild")?;
         PyTuple::new(
             py,
@@ -432,8 +567,14 @@ impl PyObserver {
     /// estimate, the last sample and the input must be finite and within the
     /// observer's range, and the counters consistent. Nothing changes if a
     /// part is refused.
-    fn __setstate__(&self, state: ObserverPickle) -> NdoResult<()> {
-        let (e, last, h, carried) = state;
+    fn __setstate__(&self, state: &Bound<'_, PyTuple>) -> NdoResult<()> {
+        // A pickle from before the Kalman filter has four parts.
+        let (e, last, h, carried, filter): ObserverPickle = if state.len() == 4 {
+            let (e, last, h, carried) = state.extract()?;
+            (e, last, h, carried, None)
+        } else {
+            state.extract()?
+        };
         let health = Health {
             accepted: h.0,
             rejected: h.1,
@@ -464,7 +605,27 @@ impl PyObserver {
                 Some(u) => Some(v("input", u)?),
                 None => None,
             };
-            let restored = o.state_from_parts(estimate, last, carried)?;
+            let filter = match &filter {
+                None => None,
+                Some((p, r, c)) => {
+                    let covariance = match c {
+                        None => None,
+                        Some(c) if c.len() == 9 * N => Some(core::array::from_fn(|i| {
+                            Matrix3::from_row_slice(&c[9 * i..9 * i + 9])
+                        })),
+                        Some(c) => {
+                            return Err(input(
+                                "covariance",
+                                format!("covariance has {} values; the filter has {}", c.len(), 9 * N),
+                            )
+                            .into());
+                        }
+                    };
+                    Some((v("momentum", p)?, v("rate", r)?, covariance))
+                }
+            };
+            let parts = StateParts { estimate, last, input: carried, filter };
+            let restored = o.state_from(parts)?;
             o.set_health(health)?;
             o.restore(restored);
         });
@@ -625,13 +786,13 @@ impl PyObserver {
     }
 
     /// The gain c: one number, a tuple of one per joint, or None when the
-    /// observer was given a whole matrix Y.
+    /// observer was given a whole matrix Y, and for the Kalman filter.
     #[getter]
     fn c<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         Ok(match &self.gain {
             GainSpec::Scale(c) => c.into_pyobject(py)?.into_any(),
             GainSpec::PerJoint(c) => PyTuple::new(py, c)?.into_any(),
-            GainSpec::Matrix(_) => py.None().into_bound(py),
+            GainSpec::Matrix(_) | GainSpec::FromNoise => py.None().into_bound(py),
         })
     }
 
@@ -639,13 +800,55 @@ impl PyObserver {
     /// observer's p = c M(q) θ̇ has no constant Y).
     #[getter]
     fn gain<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        with_chen!(&*self.lock()?, o, N => Ok(matrix(py, o.gain().matrix())), Err(chen_only(
+        let inner = self.lock()?;
+        if inner.kind() == "kalman" {
+            return Err(not_kalman(
+                "gain",
+                "its gains come from velocity_noise and disturbance_rate",
+            ));
+        }
+        with_chen!(&*inner, o, N => Ok(matrix(py, o.gain().matrix())), Err(chen_only(
             "gain",
             "its p is c M(q) θ̇, so L = c·I (see .c)",
         )))
     }
 
-    /// Which observer this is: "chen" or "momentum".
+    /// The Kalman filter's velocity noise σ_v per joint, rad/s (None for
+    /// the other observers).
+    #[getter]
+    fn velocity_noise<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
+        with_kalman!(&*self.lock()?, o, N => {
+            Ok(Some(float_tuple(py, &o.design().noise().velocity_noise)?))
+        }, Ok(None))
+    }
+
+    /// The Kalman filter's disturbance rate σ_w per joint (N·m/√s for the
+    /// random walk, N·m/s/√s for the integrated one; None for the other
+    /// observers).
+    #[getter]
+    fn disturbance_rate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
+        with_kalman!(&*self.lock()?, o, N => {
+            Ok(Some(float_tuple(py, &o.design().noise().disturbance_rate)?))
+        }, Ok(None))
+    }
+
+    /// The Kalman filter's model of d: "random_walk" or
+    /// "integrated_random_walk" (None for the other observers).
+    #[getter]
+    fn disturbance(&self) -> PyResult<Option<&'static str>> {
+        Ok(with_kalman!(&*self.lock()?, o, N => Some(o.design().noise().model.name()), None))
+    }
+
+    /// The configuration at which the Kalman filter takes its measurement
+    /// noise M R M, rad (None for the other observers).
+    #[getter]
+    fn reference<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
+        with_kalman!(&*self.lock()?, o, N => {
+            Ok(Some(float_tuple(py, o.design().reference())?))
+        }, Ok(None))
+    }
+
+    /// Which observer this is: "chen", "momentum" or "kalman".
     #[getter]
     fn observer(&self) -> PyResult<&'static str> {
         Ok(self.lock()?.kind())
@@ -695,7 +898,26 @@ impl PyObserver {
                 format!("c=({})", each.join(", "))
             }
             GainSpec::Matrix(_) => "gain=...".to_owned(),
+            GainSpec::FromNoise => String::new(),
         };
+        if let Some(text) = with_kalman!(&inner, o, N => {
+            let noise = o.design().noise();
+            let tuple = |v: &SVector<f64, N>| {
+                let each: Vec<String> = v.iter().map(|x| py_repr(py, *x)).collect();
+                format!("({})", each.join(", "))
+            };
+            Some(format!(
+                "Observer(arm={arm}, dt={}, observer='kalman', velocity_noise={}, \
+                 disturbance_rate={}, disturbance={})",
+                py_repr(py, o.sample_time()),
+                tuple(&noise.velocity_noise),
+                tuple(&noise.disturbance_rate),
+                py_repr(py, noise.model.name()),
+            ))
+        }, None)
+        {
+            return Ok(text);
+        }
         let dt = with_observer!(&inner, o, N => py_repr(py, o.sample_time()));
         Ok(with_chen!(
             &inner,
@@ -806,8 +1028,52 @@ impl ObserverSettings<'_, '_> {
             GainSpec::Matrix(_) => {
                 return Err(chen_only("gain", "its p is c M(q) θ̇, so pass c").into());
             }
+            GainSpec::FromNoise => {
+                return Err(
+                    parameter("c", "the momentum observer needs a rate c".to_owned()).into(),
+                );
+            }
         };
         Ok(observer
+            .with_initial_estimate(self.initial_estimate::<N>()?)?
+            .with_guard(guard)?)
+    }
+}
+
+/// What the Kalman filter takes: its noise, its model of d, and the
+/// configuration at which the measurement noise is taken (the arm's
+/// reference configuration by default).
+pub struct KalmanSettings<'a, 'py> {
+    pub velocity_noise: &'a Bound<'py, PyAny>,
+    pub disturbance_rate: &'a Bound<'py, PyAny>,
+    pub model: DisturbanceModel,
+    pub reference: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl ObserverSettings<'_, '_> {
+    /// The Kalman filter on `arm` with `kalman`.
+    pub fn kalman<A: ndo_core::Arm<f64, N>, const N: usize>(
+        &self,
+        arm: A,
+        kalman: &KalmanSettings<'_, '_>,
+    ) -> NdoResult<KalmanObserver<f64, A, N>> {
+        let guard = self.guard::<N>(None)?;
+        let per_joint = |v: &Bound<'_, PyAny>, name: &str| -> PyResult<SVector<f64, N>> {
+            match v.extract::<f64>() {
+                Ok(x) => Ok(SVector::repeat(x)),
+                Err(_) => vector::<N>(v, name),
+            }
+        };
+        let noise = KalmanNoise {
+            velocity_noise: per_joint(kalman.velocity_noise, "velocity_noise")?,
+            disturbance_rate: per_joint(kalman.disturbance_rate, "disturbance_rate")?,
+            model: kalman.model,
+        };
+        let reference = match kalman.reference {
+            Some(q) => vector::<N>(q, "reference")?,
+            None => arm.reference_configuration(),
+        };
+        Ok(KalmanObserver::kalman(arm, noise, reference, self.dt)?
             .with_initial_estimate(self.initial_estimate::<N>()?)?
             .with_guard(guard)?)
     }
@@ -855,6 +1121,73 @@ impl<'a> ChenSettings<'a, '_> {
         Ok(ChenObserver::new(arm, y, self.common.dt, self.method)?
             .with_initial_estimate(self.common.initial_estimate::<N>()?)?
             .with_guard(guard)?)
+    }
+}
+
+/// A pickled state's parts: what every observer carries, and the Kalman
+/// filter's own P̂, ḋ̂ and covariance.
+struct StateParts<const N: usize> {
+    estimate: SVector<f64, N>,
+    last: Option<(SVector<f64, N>, SVector<f64, N>)>,
+    input: Option<SVector<f64, N>>,
+    filter: Option<KalmanParts<N>>,
+}
+
+/// P̂, ḋ̂ and the covariance off the steady state.
+type KalmanParts<const N: usize> = (SVector<f64, N>, SVector<f64, N>, Option<[Matrix3<f64>; N]>);
+
+/// Rebuilds an observer's state from pickled parts, each design from its own.
+trait FromParts<const N: usize>: Sized {
+    type State;
+    fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State>;
+}
+
+/// Refuses Kalman parts for a design that has none.
+fn no_filter<const N: usize>(parts: &StateParts<N>) -> NdoResult<()> {
+    match parts.filter {
+        None => Ok(()),
+        Some(_) => Err(input(
+            "state",
+            "the pickled state holds a Kalman filter's state, but this observer is not one"
+                .to_owned(),
+        )
+        .into()),
+    }
+}
+
+impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for ChenObserver<f64, A, N> {
+    type State = ndo_core::ObserverState<ndo_core::ChenState<f64, N>, f64, N>;
+    fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
+        no_filter(&parts)?;
+        Ok(self.state_from_parts(parts.estimate, parts.last, parts.input)?)
+    }
+}
+
+impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for MomentumObserver<f64, A, N> {
+    type State = ndo_core::ObserverState<ndo_core::MomentumState<f64, N>, f64, N>;
+    fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
+        no_filter(&parts)?;
+        Ok(self.state_from_parts(parts.estimate, parts.last, parts.input)?)
+    }
+}
+
+impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for KalmanObserver<f64, A, N> {
+    type State = ndo_core::ObserverState<ndo_core::KalmanState<f64, N>, f64, N>;
+    fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
+        let Some((momentum, rate, covariance)) = parts.filter else {
+            return Err(input(
+                "state",
+                "the pickled state lacks the Kalman filter's own state".to_owned(),
+            )
+            .into());
+        };
+        Ok(self.state_from_parts(
+            parts.estimate,
+            parts.last,
+            parts.input,
+            (momentum, rate),
+            covariance,
+        )?)
     }
 }
 

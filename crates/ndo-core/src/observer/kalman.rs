@@ -190,7 +190,7 @@ impl<T: Scalar, const N: usize> DesignState<T, N> for KalmanState<T, N> {
 /// (about 60 flops a joint more). The filter is then the exact time-varying
 /// Kalman filter of its model over any sequence of periods, and so stable
 /// for every one: eᵀ Π⁻¹ e never grows. (A fixed gain re-used at a period
-/// much shorter than the nominal one is not: repeated periods of h/30 make
+/// much shorter than the nominal one is not: repeated periods of h/100 make
 /// the integrated random walk's error grow.)
 #[derive(Debug, Clone)]
 pub struct Kalman<T: Scalar, A: Arm<T, N>, const N: usize> {
