@@ -73,10 +73,18 @@ def test_the_arm_file_can_choose_the_observer(tmp_path, capsys):
     )
     err = capsys.readouterr().err
     assert "observer momentum" in err, err
-    arm_file.write_text(ARM + 'observer = "kalman"\n')
+    arm_file.write_text(ARM + 'observer = "luenberger"\n')
     assert main(["estimate", str(log), "--arm", str(arm_file)]) != 0
     err = capsys.readouterr().err
-    assert "observer" in err and "kalman" in err and "chen" in err, err
+    assert "observer" in err and "luenberger" in err and "kalman" in err, err
+    # The Kalman filter from the file, tuned on the log (ndo.auto); c is then refused.
+    arm_file.write_text(ARM + 'observer = "kalman"\n')
+    assert main(["estimate", str(log), "--arm", str(arm_file), "-o", str(out)]) == 0
+    assert "auto: picked kalman" in capsys.readouterr().err
+    arm_file.write_text(ARM + 'observer = "kalman"\nc = 20.0\n')
+    assert main(["estimate", str(log), "--arm", str(arm_file), "-o", str(out)]) != 0
+    err = capsys.readouterr().err
+    assert "[observer] c" in err and "picks its gains from the log" in err, err
     # ndo simulate runs Chen's observer and says so rather than ignore the key.
     arm_file.write_text(ARM + 'observer = "momentum"\n')
     assert main(["simulate", "--arm", str(arm_file), "--duration", "0.1"]) != 0

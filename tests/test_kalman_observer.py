@@ -99,7 +99,7 @@ def test_it_is_one_class_with_the_others():
     assert covariance is not None and len(covariance) == 9 * 7
     for bad, name in (
         ((momentum, rate, covariance[:-1]), "covariance"),
-        ((momentum, rate, [float("nan")] + covariance[1:]), "covariance"),
+        ((momentum, rate, [float("nan"), *covariance[1:]]), "covariance"),
         ((momentum[:-1], rate, covariance), "momentum"),
         (None, "state"),
     ):

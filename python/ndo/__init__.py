@@ -49,6 +49,8 @@ from ndo._ndo import (
     stability_limit,
     steady_state_error,
 )
+from ndo.auto import Choice as ObserverChoice
+from ndo.auto import choose as choose_observer
 from ndo.noise import NoiseLevel, noise_level
 
 __all__ = [
@@ -68,6 +70,7 @@ __all__ = [
     "NdoError",
     "NoiseLevel",
     "Observer",
+    "ObserverChoice",
     "ParameterError",
     "RegionCertificate",
     "RevisedFriction",
@@ -82,6 +85,7 @@ __all__ = [
     "VelocityFilter",
     "__version__",
     "certificate",
+    "choose_observer",
     "design_gain",
     "estimate_error",
     "gain_for_rate",

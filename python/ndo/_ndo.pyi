@@ -447,6 +447,17 @@ class Observer:
         disturbance: Literal["random_walk", "integrated_random_walk"] | None = None,
         reference: Sequence[float] | None = None,
     ) -> Self: ...
+    @staticmethod
+    def auto(
+        arm: _Arm,
+        dt: float,
+        noise: float | Sequence[float] | object | None = None,
+        *,
+        log: tuple[npt.ArrayLike, ...] | None = None,
+        **guard: object,
+    ) -> Observer:
+        """The observer and gains ndo picks: tuned on log = (theta, dtheta, u[, periods])
+        if given (ndo.choose_observer), else the Kalman filter told the velocity noise."""
     @property
     def health(self) -> Health:
         """Accepted, rejected, held, uncertified and saturated samples, and

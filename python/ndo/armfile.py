@@ -38,7 +38,7 @@ g2 = 0.0         # optional
 # effort = 80.0                 # N·m or N
 
 [observer]       # optional; the flags of the same names override it
-observer = "chen"       # or "momentum": p = c M(q) dtheta, exp(-c t) at any velocity
+observer = "chen"       # or "momentum" (p = c M(q) dtheta), "kalman" or "auto" (tuned on the log)
 c = 50.0
 method = "foh"          # Chen's discretization (the momentum observer takes none)
 u_max = [10.0, 5.0]     # the guard, off by default: |u_i| beyond it is rejected
@@ -98,7 +98,7 @@ OBSERVER_KEYS = {
     "on_fault": False,
 }
 METHODS = tuple(ndo.METHODS)
-OBSERVERS = ("chen", "momentum")
+OBSERVERS = ("chen", "momentum", "kalman", "auto")
 ON_FAULT = tuple(ndo.FAULT_POLICIES)
 PER_JOINT = ("dtheta_max", "u_max")
 BOM = "\ufeff"

@@ -52,6 +52,16 @@ EXAMPLES = {
         "with --on-fault raise (the default), a held estimate with --on-fault hold.\n"
         "A summary of accepted, rejected and held rows and of t's steps ends the run."
     ),
+    "compare": (
+        "examples:\n"
+        "  ndo compare log.csv --urdf ur5.urdf\n"
+        "  ndo compare sim.csv --arm arm.toml --c 5,50 --figure compare.png -o table.md\n\n"
+        "Every observer (Chen's, the momentum observer, the Kalman filter) runs over the\n"
+        "log at the gains --observer auto picks for it, and Chen's and the momentum\n"
+        "observer at each --c. The table gives, per joint, RMS(d - d_hat) when the log\n"
+        "has truth columns d1, d2, ... (ndo simulate writes them), else the truth-free\n"
+        "prediction error auto ranks them by.\n"
+    ),
     "noise": (
         "examples:\n"
         "  ndo noise log.csv --arm arm.toml\n"
@@ -312,6 +322,47 @@ def _noise(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+
+    from ndo.compare import compare
+    from ndo.logio import LogReader
+
+    arm_file, _ = _load_arm(args)
+    n = joint_count(arm_file.arm)
+    with LogReader(args.log, joints=n) as reader:
+        chunks = list(reader.chunks())
+        name, names = reader.name, reader.names
+    if not chunks:
+        raise FileError(name, None, None, "no rows to compare")
+    t, theta, dtheta, u = (
+        np.concatenate([getattr(c, k) for c in chunks]) for k in ("t", "theta", "dtheta", "u")
+    )
+    steps = np.diff(t)
+    h = float(np.median(steps)) if steps.size else ndo.DEFAULT_DT
+    uniform = steps.size == 0 or np.ptp(steps) <= 1e-6 * h
+    periods = None if uniform else np.diff(t, prepend=t[0])
+    truth = None
+    wanted = numbered("d", n)
+    if all(w in names for w in wanted) and args.log != "-":
+        table = np.genfromtxt(args.log, delimiter=",", names=True)
+        truth = np.column_stack([table[w] for w in wanted])
+    gains = tuple(args.c) if args.c else ()
+    result = compare(
+        arm_file.arm, t, theta, dtheta, u, h, periods=periods, truth=truth, gains=gains
+    )
+    for line in result.choice.explain().splitlines():
+        print(line, file=sys.stderr)
+    text = result.table() + "\n"
+    if args.output:
+        with open(args.output, "w") as f:
+            f.write(text)
+    else:
+        sys.stdout.write(text)
+    if args.figure:
+        result.figure(args.figure)
+    return 0
+
+
 def _certify(args: argparse.Namespace) -> int:
     from ndo.settings import ObserverSettings
 
@@ -512,8 +563,8 @@ def _simulate(args: argparse.Namespace) -> int:
         if not settings.is_chen:
             raise OptionError(
                 f"{settings.observer.origin}: observer {settings.observer.value!r}: ndo simulate "
-                "runs Chen's observer; the momentum observer runs on logs (ndo estimate) and "
-                "in Python (ndo.simulate(observer=ndo.Observer(..., observer='momentum')))"
+                "runs Chen's observer; the others run on logs (ndo estimate) and in Python "
+                "(ndo.simulate(observer=ndo.Observer(..., observer='momentum')))"
             )
         c, method = settings.c.value, settings.method.value
     n = joint_count(arm)
@@ -680,9 +731,12 @@ def build_parser() -> argparse.ArgumentParser:
     _arm_options(p, required=True, arm_help="the arm model ([arm], [links] or [serial])")
     p.add_argument(
         "--observer",
-        choices=("chen", "momentum"),
-        help="chen (the default: Chen's NDO, p = Y dtheta) or momentum (p = c M(q) dtheta: "
-        "the error decays as exp(-c t) at any velocity)",
+        choices=("chen", "momentum", "kalman", "auto"),
+        help="chen (the default: Chen's NDO, p = Y dtheta), momentum (p = c M(q) dtheta: "
+        "the error decays as exp(-c t) at any velocity), kalman (the disturbance Kalman "
+        "filter, told the log's velocity noise, its disturbance rate per joint tuned on the "
+        "log), or auto (every observer tuned on the log, the best kept; it prints what it "
+        "picked and why). kalman and auto take no --c or --method",
     )
     p.add_argument("--c", type=_positive, help="observer gain (overrides [observer] c)")
     p.add_argument("--method", choices=ndo.METHODS, help="Chen's discretization")
@@ -847,6 +901,25 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--figure", metavar="FIG.png", help="also write a figure of the run")
     p.set_defaults(func=_simulate)
+
+    p = sub.add_parser(
+        "compare",
+        help="every observer over a log, at auto's gains and yours, in one table",
+        description="Run every observer over LOG.csv and tabulate how well each does.",
+        epilog=EXAMPLES["compare"],
+        formatter_class=fmt,
+    )
+    p.add_argument("log", metavar="LOG.csv", help="the log")
+    _arm_options(p, required=True, arm_help="the arm model ([arm], [links] or [serial])")
+    p.add_argument(
+        "--c",
+        type=_positive_numbers,
+        metavar="C[,C2,...]",
+        help="also run Chen's observer and the momentum observer at each of these gains",
+    )
+    p.add_argument("-o", "--output", metavar="TABLE.md", help="write the table here")
+    p.add_argument("--figure", metavar="FIG.png", help="also draw the estimates (and truth)")
+    p.set_defaults(func=_compare)
 
     p = sub.add_parser(
         "noise",

@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal, cast
 
+import numpy as np
+
 import ndo
 from ndo.errors import FileError, OptionError
 from ndo.human import number
@@ -99,8 +101,13 @@ def estimate(
     with LogReader(log, READ_ROWS, joints=n) as reader, ColumnSpool(n) as spool:
         stats = _first_pass(reader, spool, report)
         sample_time = SampleTime.of(stats, reader.name, forced_dt)
-        observer = _observer(arm, settings, sample_time)
         filt = _filter(velocity_filter, sample_time)
+        if settings.is_tuned:
+            observer = _tuned(arm, settings, sample_time, spool, filt, report)
+            if filt is not None:
+                filt = _filter(velocity_filter, sample_time)
+        else:
+            observer = _observer(arm, settings, sample_time)
         filter_text = f"; {velocity_filter.describe()}" if velocity_filter else ""
         report.note(
             f"{reader.name}: {spool.rows} rows, h = {number(sample_time.h, 6)} s "
@@ -154,6 +161,46 @@ def _observer(arm: ndo.Arm, settings: ObserverSettings, sample_time: SampleTime)
         if setting is None:
             raise
         raise setting.error(err) from err
+
+
+def _tuned(
+    arm: ndo.Arm,
+    settings: ObserverSettings,
+    sample_time: SampleTime,
+    spool: ColumnSpool,
+    filt: ndo.VelocityFilter | None,
+    report: Reporter,
+) -> ndo.Observer:
+    """The observer ndo.auto picks on the whole log (the Kalman filter alone for
+    --observer kalman), with the guard; what it picked and why goes to the report."""
+    chunks = list(spool.chunks(CHUNK_ROWS))
+    theta, dtheta, u, t = (
+        np.concatenate([getattr(c, name) for c in chunks]) for name in ("theta", "dtheta", "u", "t")
+    )
+    if filt is not None:
+        dtheta = filt.run(dtheta)
+    families = ("kalman",) if settings.observer.value == "kalman" else ndo.auto.FAMILIES
+    try:
+        choice = ndo.choose_observer(
+            arm,
+            theta,
+            dtheta,
+            u,
+            sample_time.h,
+            periods=sample_time.steps(t, None),
+            families=families,
+        )
+        observer = choice.build(arm, sample_time.h, **settings.guard())
+    except ndo.NdoError as err:
+        if err.argument == "dt":
+            raise sample_time.error(err) from err
+        setting = settings.for_argument(err.argument)
+        if setting is None:
+            raise
+        raise setting.error(err) from err
+    for line in choice.explain().splitlines():
+        report.note(line)
+    return observer
 
 
 def _filter(spec: FilterSpec | None, sample_time: SampleTime) -> ndo.VelocityFilter | None:

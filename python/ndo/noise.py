@@ -64,9 +64,17 @@ class NoiseLevel:
     white: np.ndarray
     samples: int
 
+    @classmethod
+    def given(cls, sigma: np.ndarray, samples: int) -> NoiseLevel:
+        """A noise level stated by the user rather than measured."""
+        s = np.asarray(sigma, dtype=float)
+        return cls(s, s, 0.0, np.ones(s.shape, dtype=bool), samples)
+
     def verdict(self, joint: int) -> str:
         """How sure the estimate for `joint` (0-based) is, in words."""
         s3, s4 = self.sigma[joint], self.sigma_check[joint]
+        if self.uncertainty == 0.0:
+            return "as given"
         if s3 == 0:
             return "none seen: the velocity's differences are mostly exactly 0 (quantized)"
         if self.white[joint]:

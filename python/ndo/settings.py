@@ -20,8 +20,11 @@ from ndo.joints import joint_count, per_joint
 #: simulation value. Lower it for noisy velocities (the paper's arm used 1).
 DEFAULT_C = ndo.DEFAULT_C
 DEFAULT_METHOD = ndo.METHODS[0]
-#: The observers the command line runs, the default first.
-OBSERVERS = ("chen", "momentum")
+#: The observers the command line runs, the default first. "kalman" and "auto" are
+#: tuned on the log itself (ndo.auto): the Kalman filter alone, or every observer.
+OBSERVERS = ("chen", "momentum", "kalman", "auto")
+#: The observers whose gains come from the log, not from c.
+TUNED = ("kalman", "auto")
 DEFAULT_ON_FAULT = ndo.FAULT_POLICIES[0]
 #: The guard's settings, off unless given.
 GUARD = ("dtheta_max", "u_max", "dt_ratio_max")
@@ -149,6 +152,11 @@ class ObserverSettings:
     def is_chen(self) -> bool:
         return self.observer.value == "chen"
 
+    @property
+    def is_tuned(self) -> bool:
+        """Whether the observer and its gains are picked from the log (ndo.auto)."""
+        return self.observer.value in TUNED
+
     def arguments(self) -> dict[str, Any]:
         """ndo.Observer's keyword arguments besides the arm, c and dt: the
         observer, its method (Chen's; for another observer only if given, so
@@ -178,8 +186,21 @@ class ObserverSettings:
     def check(self, arm: ndo.Arm) -> None:
         """Refuses a bad gain or guard setting before any work is done (the
         method's stability depends on h, so it is checked with the log's)."""
+        if self.is_tuned:
+            for given in (self.c, self.method):
+                if given.flag is not None or given.path is not None:
+                    raise given.error(
+                        ndo.ParameterError(
+                            f"{given.name} = {given.value!r}: observer "
+                            f"{self.observer.value!r} picks its gains from the log"
+                        )
+                    )
+            # The guard alone, on an observer that takes any gain.
+            kwargs = {**self.guard(), "observer": "momentum"}
+        else:
+            kwargs = self.arguments()
         try:
-            ndo.Observer(arm, self.c.value, ndo.DEFAULT_DT, **self.arguments())
+            ndo.Observer(arm, self.c.value, ndo.DEFAULT_DT, **kwargs)
         except ndo.NdoError as err:
             setting = self.for_argument(err.argument)
             if setting is None:
@@ -189,7 +210,12 @@ class ObserverSettings:
     def summary(self) -> str:
         """One line: each setting and where it came from, settings of the same
         source together: ``c = 5 (--c), method foh, on_fault raise (default)``."""
-        settings = [self.c, self.method] if self.is_chen else [self.observer, self.c]
+        if self.is_tuned:
+            settings = [self.observer]
+        elif self.is_chen:
+            settings = [self.c, self.method]
+        else:
+            settings = [self.observer, self.c]
         settings += [getattr(self, name) for name in GUARD if getattr(self, name).value is not None]
         settings.append(self.on_fault)
         groups: list[tuple[str, list[str]]] = []

@@ -436,6 +436,33 @@ impl PyObserver {
         Ok(Self::from_inner(inner, spec, arm_object))
     }
 
+    /// Observer.auto(arm, dt, noise=None, *, log=None, **guard) -> Observer
+    ///
+    /// The observer and gains ndo picks (ndo.auto, docs/observers.md). With
+    /// log = (theta, dtheta, u) (or with periods as a fourth part) it
+    /// measures the velocity noise and tunes every observer on the log;
+    /// without one, the Kalman filter told the velocity noise `noise`. The
+    /// guard arguments (dtheta_max, u_max, on_fault, ...) pass through.
+    #[staticmethod]
+    #[pyo3(signature = (arm, dt, noise=None, *, log=None, **guard))]
+    fn auto<'py>(
+        py: Python<'py>,
+        arm: &Bound<'py, PyAny>,
+        dt: f64,
+        noise: Option<&Bound<'py, PyAny>>,
+        log: Option<&Bound<'py, PyAny>>,
+        guard: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let kwargs = match guard {
+            Some(g) => g.copy()?,
+            None => PyDict::new(py),
+        };
+        kwargs.set_item("log", log)?;
+        py.import("ndo.auto")?
+            .getattr("observer")?
+            .call((arm, dt, noise), Some(&kwargs))
+    }
+
     /// What the observer has seen so far (a Health record).
     #[getter]
     fn health(&self) -> PyResult<PyHealth> {

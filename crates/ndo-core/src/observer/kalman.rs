@@ -174,7 +174,7 @@ impl<T: Scalar, const N: usize> DesignState<T, N> for KalmanState<T, N> {
 /// V Λ Vᵀ = diag(σ_w)⁻¹ R̄ diag(σ_w)⁻¹, makes the process noise the identity
 /// and the measurement noise Λ, so the 2N- or 3N-state filter splits into N
 /// filters of one measured state, each solved once by
-/// [`filter_riccati`](crate::numerics::riccati) on the period-normalized
+/// the doubling algorithm (`numerics/riccati.rs`) on the period-normalized
 /// system. A step is then
 ///
 /// ```text

@@ -1,0 +1,255 @@
+"""Choosing an observer and its gains for a log, from the log alone (docs/observers.md).
+
+Two things are measured from the data, nothing from the truth:
+
+- the velocity noise σ_v per joint, by :func:`ndo.noise_level`;
+- how well each candidate's estimate predicts the disturbance that the next samples bring
+  in. The momentum identity Ṗ = τ + d − β gives each period's own disturbance,
+  D_k / h = (P_k − P_{k−1} − h u_{k−1} + (h/2)(β_k + β_{k−1})) / h (the momentum observer at
+  c·h → ∞). Its noise after sample k is independent of an estimate d̂_k made from the samples
+  up to k, so the mean square of (mean of D_j / h over j = k+2 … k+W) − d̂_k ranks the
+  candidates, joint by joint, by their error plus a common offset. Its only bias is the
+  disturbance's drift over the window, which favours estimates that lag less.
+
+Each family (the Kalman filter with a random-walk disturbance, the momentum observer, Chen's
+observer with Y = diag(c)) is tuned per joint: a grid of one setting for every joint, then
+two rounds that scale each joint's setting by a factor from a finer grid (the joints
+interact, so each round is scored as a whole). The family whose tuned observer scores lowest
+over the joints (the sum of the logarithms) is the choice.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+import ndo
+from ndo.noise import NoiseLevel, noise_level
+
+#: The window W of future samples the score averages over.
+WINDOW = 20
+#: The first grid: one setting for every joint (σ_w in N·m/√s for the Kalman
+#: filter, c in 1/s for the others), quarter decades.
+KALMAN_GRID = tuple(10.0 ** (k / 4) for k in range(-8, 13))
+GAIN_GRID = tuple(10.0 ** (k / 4) for k in range(0, 13))
+#: Each refining round scales a joint's setting by one of these.
+FACTORS = tuple(10.0 ** (k / 4) for k in range(-4, 5))
+#: Refining rounds after the first grid.
+ROUNDS = 2
+#: The least velocity noise the Kalman filter is told, rad/s: a log whose
+#: differences are exactly zero (simulated, or coarsely quantized) still has
+#: the arithmetic's.
+NOISE_FLOOR = 1e-6
+#: The families, in the order they are reported.
+FAMILIES = ("kalman", "momentum", "chen")
+
+
+@dataclass(frozen=True)
+class Choice:
+    """What :func:`choose` picked, and why.
+
+    observer: "kalman", "momentum" or "chen".
+    settings: the keyword arguments of ndo.Observer besides arm and dt.
+    noise: the velocity noise measured from the log.
+    scores: per family, its tuned observer's score per joint (mean square of the
+      prediction error, N·m²), and the settings that gave it.
+    """
+
+    observer: str
+    settings: dict[str, Any]
+    noise: NoiseLevel
+    scores: dict[str, tuple[np.ndarray, dict[str, Any]]] = field(repr=False)
+
+    def build(self, arm: ndo.Arm, dt: float, **guard: Any) -> ndo.Observer:
+        """The chosen observer, fresh, with any guard arguments."""
+        return ndo.Observer(arm, dt=dt, **self.settings, **guard)
+
+    def explain(self) -> str:
+        """What was picked and why, in a few lines."""
+        sigma = ", ".join(f"{s:.3g}" for s in self.noise.sigma)
+        lines = [f"auto: velocity noise {sigma} rad/s (ndo.noise_level)"]
+        totals = {f: float(np.sum(np.log(s))) for f, (s, _) in self.scores.items()}
+        best = min(totals.values())
+        for family, (score, settings) in self.scores.items():
+            mark = "picked" if family == self.observer else "      "
+            rms = ", ".join(f"{np.sqrt(x):.3g}" for x in score)
+            ratio = float(np.exp((totals[family] - best) / len(score)))
+            lines.append(
+                f"auto: {mark} {family}: {_describe(settings)}; prediction error {rms} N·m "
+                f"({ratio:.3g}× the best, geometric mean over joints)"
+            )
+        return "\n".join(lines)
+
+
+def _describe(settings: dict[str, Any]) -> str:
+    parts = []
+    for key, value in settings.items():
+        if key in ("observer", "velocity_noise"):
+            continue
+        if isinstance(value, tuple):
+            value = "(" + ", ".join(f"{v:.3g}" for v in value) + ")"
+        parts.append(f"{key}={value}")
+    return ", ".join(parts)
+
+
+def one_period_disturbance(
+    arm: ndo.Arm, theta: np.ndarray, dtheta: np.ndarray, u: np.ndarray, dt: float, periods=None
+) -> np.ndarray:
+    """D_k / h for every row: the disturbance each period brought in, with its noise."""
+    # The momentum observer's update at e^(−c h) = 0 is exactly D_k / h.
+    raw = ndo.Observer(arm, c=1e3 / dt, dt=dt, observer="momentum")
+    return raw.run(theta, dtheta, u, dt=periods)
+
+
+def prediction_score(
+    raw: np.ndarray, d_hat: np.ndarray, window: int = WINDOW, skip: int = 0
+) -> np.ndarray:
+    """Per joint, the mean square of (mean of raw[k+2 … k+window]) − d_hat[k] over k ≥ skip."""
+    total = np.vstack([np.zeros((1, raw.shape[1])), np.cumsum(raw, axis=0)])
+    k = np.arange(skip, raw.shape[0] - window)
+    future = (total[k + window + 1] - total[k + 2]) / (window - 1)
+    return np.mean((future - d_hat[k]) ** 2, axis=0)
+
+
+def choose(
+    arm: ndo.Arm,
+    theta: Any,
+    dtheta: Any,
+    u: Any,
+    dt: float,
+    *,
+    periods: Any = None,
+    noise: NoiseLevel | None = None,
+    families: tuple[str, ...] = FAMILIES,
+    window: int = WINDOW,
+) -> Choice:
+    """The observer and gains for this log (time-first (T, N) arrays, u as in Observer.run).
+
+    periods: optional (T,) periods, as Observer.run's dt. noise: the velocity noise, if
+    already measured. families: the observers to consider. About 70 runs of each family over
+    the log: a second or two for a 5 s log at 1 kHz on a 7-joint arm.
+    """
+    theta, dtheta, u = (np.asarray(x, dtype=float) for x in (theta, dtheta, u))
+    if theta.ndim != 2 or theta.shape[0] < 4 * window:
+        raise ndo.InputError(
+            f"theta: auto needs a (T, N) log of at least {4 * window} rows, got shape {theta.shape}"
+        )
+    unknown = [f for f in families if f not in FAMILIES]
+    if unknown or not families:
+        raise ndo.ParameterError(
+            f"families = {families!r} is invalid: expected a non-empty subset of {FAMILIES}"
+        )
+    noise = noise if noise is not None else noise_level(dtheta)
+    raw = one_period_disturbance(arm, theta, dtheta, u, dt, periods)
+    # The first tenth of the log is the observers' start-up, not their steady error.
+    skip = theta.shape[0] // 10
+
+    def score(settings: dict[str, Any]) -> np.ndarray:
+        d_hat = ndo.Observer(arm, dt=dt, **settings).run(theta, dtheta, u, dt=periods)
+        if not np.all(np.isfinite(d_hat)):
+            return np.full(theta.shape[1], np.inf)
+        return prediction_score(raw, d_hat, window, skip)
+
+    makers = _families(np.maximum(np.asarray(noise.sigma, dtype=float), NOISE_FLOOR))
+    scores = {}
+    for family in families:
+        make, grid = makers[family]
+        scores[family] = _tune(make, grid, score, theta.shape[1])
+    totals = {f: float(np.sum(np.log(s))) for f, (s, _) in scores.items()}
+    picked = min(totals, key=totals.__getitem__)
+    return Choice(picked, scores[picked][1], noise, scores)
+
+
+def _families(
+    sigma: np.ndarray,
+) -> dict[str, tuple[Callable[[np.ndarray], dict[str, Any]], tuple[float, ...]]]:
+    """family: (per-joint setting ↦ Observer keyword arguments, first grid)."""
+    per_joint = lambda x: tuple(float(v) for v in x)  # noqa: E731
+    return {
+        "kalman": (
+            lambda x: {
+                "observer": "kalman",
+                "velocity_noise": per_joint(sigma),
+                "disturbance_rate": per_joint(x),
+            },
+            KALMAN_GRID,
+        ),
+        "momentum": (lambda x: {"observer": "momentum", "c": per_joint(x)}, GAIN_GRID),
+        "chen": (lambda x: {"observer": "chen", "c": per_joint(x)}, GAIN_GRID),
+    }
+
+
+def _tune(
+    make: Callable[[np.ndarray], dict[str, Any]],
+    grid: tuple[float, ...],
+    score: Callable[[dict[str, Any]], np.ndarray],
+    joints: int,
+) -> tuple[np.ndarray, dict[str, Any]]:
+    """Per-joint settings: the best of a common grid, then scaled joint by joint."""
+    values = np.array(grid)
+
+    def safe(settings: dict[str, Any]) -> np.ndarray:
+        # Settings the observer refuses score +inf on every joint.
+        try:
+            return score(settings)
+        except ndo.NdoError:
+            return np.full(joints, np.inf)
+
+    table = np.array([safe(make(np.full(joints, g))) for g in values])
+    setting = values[np.argmin(table, axis=0)]
+    factors = np.array(FACTORS)
+    for _ in range(ROUNDS):
+        table = np.array([safe(make(setting * f)) for f in factors])
+        setting = setting * factors[np.argmin(table, axis=0)]
+    settings = make(setting)
+    return safe(settings), settings
+
+
+#: The disturbance rate Observer.auto gives the Kalman filter without a log,
+#: N·m/√s: within the range the tuned filters chose on the test logs (0.1–5.6).
+DEFAULT_RATE = 1.0
+
+
+def observer(
+    arm: ndo.Arm,
+    dt: float,
+    noise: Any = None,
+    *,
+    log: tuple[Any, ...] | None = None,
+    **guard: Any,
+) -> ndo.Observer:
+    """The observer auto picks (Observer.auto). With log = (theta, dtheta, u) or
+    (theta, dtheta, u, periods), :func:`choose` tunes every family on it (noise, if given,
+    replaces the measured velocity noise). Without a log, the Kalman filter with a
+    random-walk disturbance, told the velocity noise `noise` (rad/s, one value, one per
+    joint, or a NoiseLevel), and disturbance_rate = DEFAULT_RATE."""
+    level = noise if isinstance(noise, NoiseLevel) else None
+    if log is not None:
+        if len(log) not in (3, 4):
+            raise ndo.ParameterError(
+                f"log has {len(log)} parts: expected (theta, dtheta, u) or "
+                "(theta, dtheta, u, periods)"
+            )
+        theta, dtheta, u, *rest = log
+        if noise is not None and level is None:
+            sigma = np.broadcast_to(np.asarray(noise, dtype=float), (np.shape(theta)[1],))
+            level = NoiseLevel.given(sigma, len(theta))
+        choice = choose(arm, theta, dtheta, u, dt, periods=rest[0] if rest else None, noise=level)
+        return choice.build(arm, dt, **guard)
+    if noise is None:
+        raise ndo.ParameterError(
+            "noise: Observer.auto needs the velocity noise (rad/s; ndo.noise_level measures "
+            "it) or a log to measure it from"
+        )
+    sigma = level.sigma if level is not None else noise
+    return ndo.Observer(
+        arm,
+        dt=dt,
+        observer="kalman",
+        velocity_noise=sigma,
+        disturbance_rate=DEFAULT_RATE,
+        **guard,
+    )
