@@ -262,7 +262,16 @@ class PinocchioKalman:
     period other than the nominal one. None of ndo's decoupling into channels or its
     closed forms is used, so it checks them."""
 
-    def __init__(self, model, velocity_noise, disturbance_rate, h, integrated, reference):
+    def __init__(
+        self,
+        model,
+        velocity_noise,
+        disturbance_rate,
+        h,
+        integrated,
+        reference,
+        per_configuration=False,
+    ):
         import pinocchio as pin
         import scipy.linalg as sl
 
@@ -275,7 +284,11 @@ class PinocchioKalman:
         self.w = np.diag(np.broadcast_to(np.asarray(disturbance_rate, float), n) ** 2)
         big_m = self.inertia(np.asarray(reference, float))
         sv = np.broadcast_to(np.asarray(velocity_noise, float), n)
-        self.r = big_m @ np.diag(sv**2) @ big_m
+        self.velocity_variance = np.diag(sv**2)
+        self.r = big_m @ self.velocity_variance @ big_m
+        # With per_configuration, the measurement noise is M(q_k) R M(q_k) at every
+        # sample and the covariance is always carried: the time-varying filter.
+        self.per_configuration = per_configuration
         self.hm = np.hstack([np.eye(n), np.zeros((n, n * (self.m - 1)))])
         phi, q = self.discretize(h)
         x = sl.solve_discrete_are(phi.T, self.hm.T, q, self.r)
@@ -310,7 +323,10 @@ class PinocchioKalman:
         h = self.h if h is None else h
         q, dq, u = np.asarray(q, float), np.asarray(dq, float), np.asarray(u, float)
         n = self.n
-        p, beta = self.inertia(q) @ dq, self.drift(q, dq)
+        big_m = self.inertia(q)
+        p, beta = big_m @ dq, self.drift(q, dq)
+        if self.per_configuration:
+            self.r = big_m @ self.velocity_variance @ big_m
         if self.last is None:
             self.x[:n] = p
         else:
@@ -320,7 +336,7 @@ class PinocchioKalman:
             start = self.steady_posterior if self.covariance is None else self.covariance
             prior = phi @ start @ phi.T + qn
             gain = prior @ self.hm.T @ np.linalg.inv(self.hm @ prior @ self.hm.T + self.r)
-            if h == self.h and self.covariance is None:
+            if h == self.h and self.covariance is None and not self.per_configuration:
                 self.covariance = None
             else:
                 self.covariance = prior - gain @ self.hm @ prior

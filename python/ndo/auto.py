@@ -78,19 +78,23 @@ class Choice:
             rms = ", ".join(f"{np.sqrt(x):.3g}" for x in score)
             ratio = float(np.exp((totals[family] - best) / len(score)))
             lines.append(
-                f"auto: {mark} {family}: {_describe(settings)}; prediction error {rms} N·m "
+                f"auto: {mark} {family}: {describe(settings)}; prediction error {rms} N·m "
                 f"({ratio:.3g}× the best, geometric mean over joints)"
             )
         return "\n".join(lines)
 
 
-def _describe(settings: dict[str, Any]) -> str:
+def describe(settings: dict[str, Any]) -> str:
+    """Observer settings as text, without the observer's name and the velocity noise:
+    ``disturbance_rate=(0.3, 1.2)``, ``c=50``."""
     parts = []
     for key, value in settings.items():
         if key in ("observer", "velocity_noise"):
             continue
         if isinstance(value, tuple):
             value = "(" + ", ".join(f"{v:.3g}" for v in value) + ")"
+        elif isinstance(value, float):
+            value = f"{value:.3g}"
         parts.append(f"{key}={value}")
     return ", ".join(parts)
 

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 import ndo
-from ndo.auto import Choice, choose, one_period_disturbance, prediction_score
+from ndo.auto import Choice, choose, describe, one_period_disturbance, prediction_score
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,7 @@ class Comparison:
             values = run.error if truth and run.error is not None else np.sqrt(run.prediction)
             cells = " | ".join(f"{v:.4g}" for v in values)
             lines.append(
-                f"| {run.name} | {_settings_text(run.settings)} | {cells} | "
+                f"| {run.name} | {describe(run.settings)} | {cells} | "
                 f"{float(np.mean(values)):.4g} |"
             )
         return "\n".join(lines)
@@ -78,19 +78,6 @@ class Comparison:
         fig.tight_layout()
         fig.savefig(path, dpi=110)
         plt.close(fig)
-
-
-def _settings_text(settings: dict[str, Any]) -> str:
-    parts = []
-    for key, value in settings.items():
-        if key in ("observer", "velocity_noise"):
-            continue
-        if isinstance(value, tuple):
-            value = "(" + ", ".join(f"{v:.3g}" for v in value) + ")"
-        elif isinstance(value, float):
-            value = f"{value:.3g}"
-        parts.append(f"{key}={value}")
-    return ", ".join(parts)
 
 
 def compare(

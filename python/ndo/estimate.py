@@ -155,12 +155,21 @@ def _observer(arm: ndo.Arm, settings: ObserverSettings, sample_time: SampleTime)
     try:
         return ndo.Observer(arm, settings.c.value, sample_time.h, **settings.arguments())
     except ndo.NdoError as err:
-        if err.argument == "dt":
-            raise sample_time.error(err) from err
-        setting = settings.for_argument(err.argument)
-        if setting is None:
+        mapped = _at_source(err, settings, sample_time)
+        if mapped is err:
             raise
-        raise setting.error(err) from err
+        raise mapped from err
+
+
+def _at_source(
+    err: ndo.NdoError, settings: ObserverSettings, sample_time: SampleTime
+) -> ndo.NdoError:
+    """An observer's refusal, reported where the refused value came from: the log's h (or
+    --dt), a flag or the arm file; unchanged if it came from none of them."""
+    if err.argument == "dt":
+        return sample_time.error(err)
+    setting = settings.for_argument(err.argument)
+    return err if setting is None else setting.error(err)
 
 
 def _tuned(
@@ -192,12 +201,10 @@ def _tuned(
         )
         observer = choice.build(arm, sample_time.h, **settings.guard())
     except ndo.NdoError as err:
-        if err.argument == "dt":
-            raise sample_time.error(err) from err
-        setting = settings.for_argument(err.argument)
-        if setting is None:
+        mapped = _at_source(err, settings, sample_time)
+        if mapped is err:
             raise
-        raise setting.error(err) from err
+        raise mapped from err
     for line in choice.explain().splitlines():
         report.note(line)
     return observer

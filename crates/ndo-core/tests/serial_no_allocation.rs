@@ -6,8 +6,8 @@ mod panda;
 
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
-    Arm, ChenObserver, DisturbanceModel, Gain, KalmanNoise, KalmanObserver, MomentumObserver,
-    Scalar, SerialArm,
+    Arm, ChenObserver, Design, DisturbanceModel, Gain, KalmanNoise, KalmanObserver,
+    MomentumObserver, Observer, Scalar, SerialArm,
 };
 
 use ndo_alloc_count::allocations_of;
@@ -110,19 +110,7 @@ fn an_observer_on_the_chain_does_not_allocate() {
 fn a_momentum_observer_on_the_chain_does_not_allocate() {
     let arm = panda::panda::<f64>();
     let mut obs = MomentumObserver::momentum(arm, 100.0, 1e-3).unwrap();
-    let mut sink = 0.0;
-    let n = allocations_of(|| {
-        for k in 0..CALLS {
-            let (q, dq) = state::<f64>(k);
-            // An irregular period every tenth sample.
-            let d = if k % 10 == 9 {
-                obs.step_dt(q, dq, dq, 1.5e-3)
-            } else {
-                obs.step(q, dq, dq)
-            };
-            sink += d.unwrap()[0];
-        }
-    });
+    let (n, sink) = steps_with_irregular_periods(&mut obs);
     assert_eq!(n, 0, "{n} allocations in {CALLS} momentum-observer steps");
     assert!(sink.is_finite());
 }
@@ -137,11 +125,18 @@ fn a_kalman_filter_on_the_chain_does_not_allocate() {
         model: DisturbanceModel::IntegratedRandomWalk,
     };
     let mut obs = KalmanObserver::kalman(arm, noise, reference, 1e-3).unwrap();
+    let (n, sink) = steps_with_irregular_periods(&mut obs);
+    assert_eq!(n, 0, "{n} allocations in {CALLS} Kalman-filter steps");
+    assert!(sink.is_finite());
+}
+
+/// CALLS steps of `obs` through the sampled states, an irregular period every
+/// tenth: the allocations they made and the sum of the estimates' first joint.
+fn steps_with_irregular_periods<D: Design<f64, 7>>(obs: &mut Observer<f64, D, 7>) -> (u64, f64) {
     let mut sink = 0.0;
     let n = allocations_of(|| {
         for k in 0..CALLS {
             let (q, dq) = state::<f64>(k);
-            // An irregular period every tenth sample: the covariance is carried.
             let d = if k % 10 == 9 {
                 obs.step_dt(q, dq, dq, 1.5e-3)
             } else {
@@ -150,6 +145,5 @@ fn a_kalman_filter_on_the_chain_does_not_allocate() {
             sink += d.unwrap()[0];
         }
     });
-    assert_eq!(n, 0, "{n} allocations in {CALLS} Kalman-filter steps");
-    assert!(sink.is_finite());
+    (n, sink)
 }
