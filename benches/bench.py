@@ -251,6 +251,9 @@ PANDA_C = 50.0  # Y = c·I, ndo's default for an arm other than the paper's
 PANDA_ARMATURE = 0.1
 PANDA_STATES = 1000  # one period of the motion, 1 s at 1 kHz
 PANDA_RUN_ROWS = 200_000
+PANDA_VELOCITY_NOISE = 0.01  # the Kalman filter's σ_v, rad/s, as in panda.rs
+# Its σ_w per model of d, as in panda.rs: N·m/√s, and N·m/s/√s for the rate.
+PANDA_DISTURBANCE_RATE = {"random_walk": 0.3, "integrated_random_walk": 1.0}
 
 
 def panda_urdf() -> str:
@@ -391,6 +394,24 @@ def bench_panda() -> dict:
         a, b, c = tuples[next(it) % PANDA_STATES]
         mom.step(a, b, c)
 
+    # ndo's Kalman filter, each model of d, at its nominal period (the fixed
+    # gain) and its default reference configuration.
+    def kalman_step(disturbance: str):
+        kal = ndo.Observer(
+            arm,
+            dt=H,
+            observer="kalman",
+            velocity_noise=PANDA_VELOCITY_NOISE,
+            disturbance_rate=PANDA_DISTURBANCE_RATE[disturbance],
+            disturbance=disturbance,
+        )
+
+        def step():
+            a, b, c = tuples[next(it) % PANDA_STATES]
+            kal.step(a, b, c)
+
+        return step
+
     exact = PinocchioMomentumExact(model, PANDA_C, H)
 
     def step_momentum_exact():
@@ -413,6 +434,11 @@ def bench_panda() -> dict:
                 "pinocchio_scipy_chen": (step_pinocchio_scipy, 400),
                 "pinocchio_numpy_momentum": (step_momentum, 1_000),
                 "ndo_momentum_tuple": (step_ndo_momentum, 10_000),
+                "ndo_kalman_random_walk_tuple": (kalman_step("random_walk"), 10_000),
+                "ndo_kalman_integrated_random_walk_tuple": (
+                    kalman_step("integrated_random_walk"),
+                    10_000,
+                ),
                 "pinocchio_numpy_momentum_exact": (step_momentum_exact, 1_000),
             },
             repeats=21,
@@ -423,6 +449,10 @@ def bench_panda() -> dict:
     out["ratio_pinocchio_momentum_to_ndo_momentum"] = ratio(
         out["pinocchio_numpy_momentum_exact"], out["ndo_momentum_tuple"]
     )
+    for disturbance in PANDA_DISTURBANCE_RATE:
+        out[f"ratio_ndo_kalman_{disturbance}_to_ndo_momentum"] = ratio(
+            out[f"ndo_kalman_{disturbance}_tuple"], out["ndo_momentum_tuple"]
+        )
     out["ratio_pin_crba_to_ndo_inertia"] = ratio(out["pin_crba"], out["ndo_inertia"])
     out["ratio_pin_nle_to_ndo_bias"] = ratio(out["pin_nonlinear_effects"], out["ndo_bias"])
 

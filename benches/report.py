@@ -28,6 +28,10 @@ ISSUE = {
     "rust_step": 2.1e3,
 }
 PANDA_METHODS = ("foh", "zoh", "rk4", "euler")
+# The Kalman filter's models of d, as panda.rs and bench.py name them, with
+# their labels here. No target: its step is reported beside the momentum
+# observer's, which it extends.
+KALMAN_MODELS = {"random_walk": "random walk", "integrated_random_walk": "integrated random walk"}
 
 
 def criterion(path: str) -> dict[str, float]:
@@ -109,6 +113,7 @@ def panda_criterion() -> dict[str, dict[str, float]] | None:
     None if that benchmark did not run (no URDF)."""
     names = ["inertia", "bias", "inertia_and_inverse", "expm", "momentum_and_drift"]
     names += [f"observer_step/{m}" for m in (*PANDA_METHODS, "momentum")]
+    names += [f"observer_step/kalman_{m}" for m in KALMAN_MODELS]
     try:
         return {n: criterion(f"panda_f64/{n}") for n in names}
     except FileNotFoundError:
@@ -200,6 +205,14 @@ def panda_section(w, pr, pp) -> None:
             ),
             ("whole momentum-observer step (exact for a held d)", "observer_step/momentum", None),
         ]
+        rows += [
+            (
+                f"whole Kalman-filter step, {label} (fixed gain, σ_v = 0.01 rad/s)",
+                f"observer_step/kalman_{m}",
+                None,
+            )
+            for m, label in KALMAN_MODELS.items()
+        ]
         for label, key, issue in rows:
             ref = ns(ISSUE[issue]) if issue else ""
             share = f"{pr[key]['median'] / step:.0%}"
@@ -209,7 +222,20 @@ def panda_section(w, pr, pp) -> None:
             "mid-sample) and one (e^{−L h} − I) v, so the second, third and fourth rows nearly add "
             f"up to it: {ns(parts)} "
             f"against {ns(step)}. rk4 and euler replace the exponential by a few matrix-vector "
-            "products.\n"
+            "products."
+        )
+        mom = pr["observer_step/momentum"]["median"]
+        kal = ", ".join(
+            f"{pr[f'observer_step/kalman_{m}']['median'] / mom:.2f}× for the {label}"
+            for m, label in KALMAN_MODELS.items()
+        )
+        w(
+            "\nThe Kalman filter's step (σ_w = 0.3 N·m/√s for the random walk, 1.0 N·m/s/√s for "
+            "the integrated random walk, M R M at the arm's reference configuration) takes, "
+            f"against the momentum-observer step of the same run: {kal}. It makes the same one "
+            "pass for M q̇ and g − Cᵀ q̇, and its update adds three 7×7 matrix–vector products "
+            "into and out of the decoupled channels (four for the integrated random walk). The "
+            "issue sets no target for it.\n"
         )
     if pp is None:
         w("Pinocchio is not installed: no Python figures for the Panda.\n")
@@ -243,8 +269,12 @@ def panda_section(w, pr, pp) -> None:
             "the same momentum step with Pinocchio + NumPy (`PinocchioMomentumExact`)",
             "pinocchio_numpy_momentum_exact",
         ),
-        ("(benchmark loop alone)", "loop_overhead"),
     ]
+    rows += [
+        (f'ndo `Observer(observer="kalman").step`, {label}, tuples', f"ndo_kalman_{m}_tuple")
+        for m, label in KALMAN_MODELS.items()
+    ]
+    rows += [("(benchmark loop alone)", "loop_overhead")]
     for label, key in rows:
         ref = ns(ISSUE[key]) if key in ISSUE else ""
         w(f"| {label} | {iqr(pp[key])} | {ref} |")
@@ -273,6 +303,12 @@ def panda_section(w, pr, pp) -> None:
         f"| Pinocchio + NumPy momentum step / ndo momentum `Observer.step`, tuples | "
         f"{pm['median']:.1f} ({pm['q1']:.1f} – {pm['q3']:.1f}) |"
     )
+    for m, label in KALMAN_MODELS.items():
+        rk = pp[f"ratio_ndo_kalman_{m}_to_ndo_momentum"]
+        w(
+            f"| ndo Kalman `Observer.step` ({label}) / ndo momentum `Observer.step`, tuples | "
+            f"{rk['median']:.2f} ({rk['q1']:.2f} – {rk['q3']:.2f}) |"
+        )
     if pr is not None:
         w(
             f"| ndo `Observer.step` from Python / the same step in Rust (criterion, foh) | "

@@ -16,7 +16,12 @@
 //! - `momentum_and_drift`: M(q) q̇ and g(q) − Cᵀ(q, q̇) q̇ in one pass, all the
 //!   momentum observer needs of the model;
 //! - `observer_step/momentum`: one whole step of the momentum observer at
-//!   c = 50, h = 1 ms.
+//!   c = 50, h = 1 ms;
+//! - `observer_step/kalman_{random_walk,integrated_random_walk}`: one whole
+//!   step of the disturbance Kalman filter at its nominal h = 1 ms (so the
+//!   steady-state gain), σ_v = 0.01 rad/s on every joint, σ_w = 0.3 for the
+//!   random walk and 1.0 for the integrated random walk, the measurement
+//!   noise taken at the arm's reference configuration.
 //!
 //! Every call sees a new state of a smooth, 1 s periodic motion (1000
 //! samples at 1 kHz within the joint limits), as in a real loop.
@@ -31,7 +36,10 @@ use std::path::{Path, PathBuf};
 
 use criterion::{BenchmarkId, Criterion, criterion_group};
 use ndo_core::nalgebra::{SMatrix, SVector, Vector3};
-use ndo_core::{Arm, ChenObserver, Gain, Method, MomentumObserver, SerialArm};
+use ndo_core::{
+    Arm, ChenObserver, DisturbanceModel, Gain, KalmanNoise, KalmanObserver, Method,
+    MomentumObserver, SerialArm,
+};
 
 #[path = "../../ndo-core/benches/support/criterion_config.rs"]
 mod criterion_config;
@@ -44,6 +52,17 @@ const H: f64 = 1e-3;
 const C: f64 = 50.0;
 /// Samples of the motion (one period of it).
 const SAMPLES: usize = 1000;
+/// The Kalman filter's velocity noise σ_v, rad/s RMS per sample.
+const VELOCITY_NOISE: f64 = 0.01;
+
+/// The Kalman filter's σ_w for `model`: N·m/√s for the random walk, N·m/s/√s
+/// for the integrated random walk.
+fn disturbance_rate(model: DisturbanceModel) -> f64 {
+    match model {
+        DisturbanceModel::RandomWalk => 0.3,
+        DisturbanceModel::IntegratedRandomWalk => 1.0,
+    }
+}
 
 /// Where the URDF is: `$NDO_PANDA_URDF`, else example-robot-data in the
 /// repository's `.venv`, if either exists.
@@ -184,6 +203,32 @@ fn bench_panda(c: &mut Criterion) {
         })
     });
     assert_eq!(obs.health().rejected, 0, "momentum: a sample was rejected");
+    for model in DisturbanceModel::ALL {
+        let noise = KalmanNoise {
+            velocity_noise: SVector::repeat(VELOCITY_NOISE),
+            disturbance_rate: SVector::repeat(disturbance_rate(model)),
+            model,
+        };
+        let reference = arm.reference_configuration();
+        let mut obs = KalmanObserver::kalman(arm.clone(), noise, reference, H)
+            .unwrap_or_else(|e| panic!("kalman {}: {e}", model.name()));
+        let name = format!("kalman_{}", model.name());
+        let mut k = 0usize;
+        group.bench_function(BenchmarkId::new("observer_step", &name), |b| {
+            b.iter(|| {
+                let (th, w, u) = data[k];
+                k = (k + 1) % SAMPLES;
+                black_box(obs.step(black_box(th), black_box(w), black_box(u)))
+            })
+        });
+        assert_eq!(obs.health().rejected, 0, "{name}: a sample was rejected");
+        // Every period was the nominal one, so every step took the fixed
+        // gain, not the slower exact Kalman step that carries a covariance.
+        assert!(
+            obs.state().design().covariance().is_none(),
+            "{name}: the covariance left the steady state"
+        );
+    }
     group.finish();
 }
 
