@@ -5,7 +5,8 @@ For every log (planar two-link arm, Panda, UR5) and velocity-noise level (0, 0.0
 0.05 rad/s RMS), every observer runs at every gain of a grid and is scored against the
 truth: Chen's observer (the paper's Y on the two-link arm, and Y = c·I), the momentum
 observer, and the Kalman filter with a random-walk and an integrated-random-walk disturbance
-(told the measured velocity noise, σ_w over quarter decades from 0.01 to 1000). Then
+and with a random-walk disturbance per configuration (told the measured velocity noise, σ_w
+over quarter decades from 0.01 to 1000). Then
 choose_observer picks an observer and per-joint gains from the log alone, and its error is
 divided by the best error any of those reached on the same joint. The report gives the
 ratios per joint (≤ 1.10 is the target) and the figure of the best error per observer
@@ -48,6 +49,20 @@ def families(log: co.Log, sigma: np.ndarray) -> dict[str, list[tuple[str, ndo.Ob
     out: dict[str, list[tuple[str, ndo.Observer]]] = {}
     for name, make in co.observers(log).items():
         out[name] = [(f"c={c:g}", make(c)) for c in co.GAINS]
+    out["kalman-per-configuration"] = [
+        (
+            f"σ_w={s:.3g}",
+            ndo.Observer(
+                log.arm,
+                dt=co.DT,
+                observer="kalman",
+                velocity_noise=sigma,
+                disturbance_rate=s,
+                per_configuration=True,
+            ),
+        )
+        for s in KALMAN_RATES
+    ]
     for model in ("random_walk", "integrated_random_walk"):
         out[f"kalman-{model}"] = [
             (
@@ -90,7 +105,7 @@ def case(log: co.Log, log_index: int, level: int) -> dict:
         "best_any": best_any.tolist(),
         "auto": auto.tolist(),
         "ratio": (auto / best_any).tolist(),
-        "picked": choice.observer,
+        "picked": choice.family,
         "settings": {k: v for k, v in choice.settings.items() if k != "velocity_noise"},
         "seconds": seconds,
         "explain": choice.explain(),

@@ -406,6 +406,32 @@ def panda_misses(w, pr, pp) -> None:
         )
 
 
+def peer_section(w) -> None:
+    """The side-by-side run against the closest public peer (benches/peer/): it needs the
+    peer's sources and Eigen, which benches/run does not fetch, so it is run on its own
+    (benches/peer/run.sh) and its last summary is copied here with its date."""
+    summary = os.path.join(ROOT, "benches", "peer", "results", "summary.md")
+    machine = os.path.join(ROOT, "benches", "peer", "results", "machine.txt")
+    if not os.path.exists(summary):
+        return
+    w("")
+    w("## Against the closest peer (mikhel1984/ext_observer, C++/Eigen)")
+    w("")
+    w(
+        "The planar two-link arm, h = 1 ms, each library's own step over the same log, timed "
+        "in one run of `benches/peer/run.sh PEER_DIR EIGEN_INCLUDE` (not part of benches/run: "
+        "it needs the peer's sources). Method, gains and the accuracy check are in "
+        "benches/peer/README.md."
+    )
+    w("")
+    with open(summary) as f:
+        w(f.read().rstrip())
+    if os.path.exists(machine):
+        with open(machine) as f:
+            w("")
+            w("Machine: " + " ".join(f.read().split()))
+
+
 def main() -> None:
     py = json.load(open(sys.argv[1]))
     latency = [json.loads(line) for line in open(sys.argv[2]) if line.strip()]
@@ -609,6 +635,7 @@ def main() -> None:
         "need a 50 ns foh step."
     )
     panda_misses(w, panda_rust, panda_py)
+    peer_section(w)
     out = os.path.join(ROOT, "benches", "RESULTS.md")
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -40,10 +40,10 @@ def test_choose_reads_the_log_and_builds_what_it_reports(two_link):
     dtheta = log.dtheta + rng.normal(0.0, 0.01, log.dtheta.shape)
     choice = ndo.choose_observer(log.arm, log.theta, dtheta, log.u, co.DT)
     assert choice.observer in ("kalman", "momentum", "chen")
-    assert set(choice.scores) == {"kalman", "momentum", "chen"}
+    assert set(choice.scores) == set(ndo.auto.FAMILIES)
     assert choice.noise.sigma == pytest.approx([0.01, 0.01], rel=0.1)
     text = choice.explain()
-    assert f"picked {choice.observer}" in text and "velocity noise" in text
+    assert f"picked {choice.family}" in text and "velocity noise" in text
     # Observer.auto with the log is the same observer, estimate for estimate.
     auto = ndo.Observer.auto(log.arm, co.DT, log=(log.theta, dtheta, log.u))
     built = choice.build(log.arm, co.DT)
@@ -99,7 +99,7 @@ def test_the_command_line_prints_its_choice_and_runs_it(tmp_path, capsys):
     ]
     arm = ndo.SerialArm.from_urdf(ur5)
     choice = ndo.choose_observer(arm, *columns, 1e-3)
-    assert f"picked {choice.observer}" in err
+    assert f"picked {choice.family}" in err
     expected = choice.build(arm, 1e-3).run(*columns)
     d_hat = np.column_stack([_read(out)[c] for c in numbered("d", 6, "_hat")])
     # The CSV holds 17 significant digits of every estimate.
@@ -115,8 +115,8 @@ def test_the_command_line_prints_its_choice_and_runs_it(tmp_path, capsys):
     args = ["compare", str(log), "--urdf", ur5, "--c", "50", "-o", str(table)]
     assert main([*args, "--figure", str(figure)]) == 0, capsys.readouterr().err
     text = table.read_text()
-    assert "RMS(d − d̂)" in text and f"auto picked {choice.observer}" in text, text
-    assert text.count("\n| ") == 6, text  # the header and 3 tuned + 2 at c = 50
+    assert "RMS(d − d̂)" in text and f"auto picked {choice.family}" in text, text
+    assert text.count("\n| ") == 7, text  # the header and 4 tuned + 2 at c = 50
     assert figure.stat().st_size > 10_000
     truth = np.column_stack([logged[c] for c in numbered("d", 6)])
     skip = len(truth) // 10

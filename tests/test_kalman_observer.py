@@ -195,3 +195,62 @@ def test_it_beats_the_momentum_observers_best_gain_on_a_noisy_log():
         axis=0,
     )
     assert np.all(kalman < best_momentum), (kalman, best_momentum)
+
+
+@pytest.mark.parametrize("irregular", [False, True])
+def test_the_filter_per_configuration_matches_the_time_varying_one_on_pinocchio(irregular):
+    """per_configuration=True against the same time-varying filter on the whole system,
+    M(q_k) R M(q_k) at every sample, started from SciPy's steady state at the reference."""
+    arm, model = panda()
+    n = 800
+    rng = np.random.default_rng(12)
+    periods = rng.uniform(0.3, 1.7, n) * 1e-3 if irregular else np.full(n, 1e-3)
+    theta, dtheta, u = swing(model, periods)
+    sigma_v, sigma_w = np.linspace(0.005, 0.02, 7), np.linspace(3.0, 0.5, 7)
+    obs = ndo.Observer(
+        arm,
+        dt=1e-3,
+        observer="kalman",
+        velocity_noise=sigma_v,
+        disturbance_rate=sigma_w,
+        per_configuration=True,
+    )
+    assert obs.per_configuration is True and "per_configuration=True" in repr(obs)
+    ours = obs.run(theta, dtheta, u, dt=periods if irregular else None)
+    ref = PinocchioKalman(
+        model, sigma_v, sigma_w, 1e-3, False, obs.reference, per_configuration=True
+    )
+    theirs = np.array(
+        [
+            ref.step(theta[k], dtheta[k], u[k - 1] if k else np.zeros(7), periods[k])
+            for k in range(n)
+        ]
+    )
+    gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
+    assert gap <= 1e-10, gap
+    # It pickles with its covariance and continues bit for bit.
+    restored = pickle.loads(pickle.dumps(obs))
+    for k in range(5):
+        assert restored.step(theta[k], dtheta[k], u[k]) == obs.step(theta[k], dtheta[k], u[k])
+    *common, (momentum, rate, covariance) = obs.__reduce__()[2]
+    assert rate == [] and len(covariance) == 3 * 49
+    with pytest.raises(ndo.NdoError) as err:
+        copy.copy(obs).__setstate__((*common, (momentum, rate, covariance[:-1])))
+    assert err.value.argument == "covariance"
+
+
+def test_per_configuration_is_refused_where_it_does_not_apply():
+    arm, _ = panda()
+    with pytest.raises(ndo.NdoError) as err:
+        ndo.Observer(arm, c=5.0, observer="momentum", per_configuration=True)
+    assert err.value.argument == "per_configuration"
+    with pytest.raises(ndo.NdoError) as err:
+        ndo.Observer(
+            arm,
+            observer="kalman",
+            velocity_noise=0.01,
+            disturbance_rate=1.0,
+            disturbance="integrated_random_walk",
+            per_configuration=True,
+        )
+    assert err.value.argument == "disturbance"

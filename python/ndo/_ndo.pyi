@@ -406,6 +406,9 @@ class Observer:
     taken (default: zero, moved into the joint limits). It takes no c,
     method, gain or certified_dtheta2_max; its steady-state gain is
     computed once, and an irregular period gets an exact Kalman step.
+    per_configuration=True takes the measurement noise at every sample's
+    configuration instead and carries the full covariance (the time-varying
+    filter; random walk only; more accurate where the inertia varies).
 
     method is the discretization: "foh" (exact with a first-order hold, the
     default, stable for every dt), "zoh" (exact with everything held: stable
@@ -446,6 +449,7 @@ class Observer:
         disturbance_rate: float | Sequence[float] | None = None,
         disturbance: Literal["random_walk", "integrated_random_walk"] | None = None,
         reference: Sequence[float] | None = None,
+        per_configuration: bool = False,
     ) -> Self: ...
     @staticmethod
     def auto(
@@ -489,6 +493,10 @@ class Observer:
     def reference(self) -> tuple[float, ...] | None:
         """Where the Kalman filter takes its measurement noise, rad; None
         for the others."""
+    @property
+    def per_configuration(self) -> bool | None:
+        """Whether the Kalman filter takes its measurement noise at every
+        sample's configuration; None for the others."""
     def __copy__(self) -> Observer: ...
     def __deepcopy__(self, memo: object, /) -> Observer: ...
     def __reduce__(self) -> tuple[object, ...]: ...

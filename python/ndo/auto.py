@@ -11,8 +11,9 @@ Two things are measured from the data, nothing from the truth:
   candidates, joint by joint, by their error plus a common offset. Its only bias is the
   disturbance's drift over the window, which favours estimates that lag less.
 
-Each family (the Kalman filter with a random-walk disturbance, the momentum observer, Chen's
-observer with Y = diag(c)) is tuned per joint: a grid of one setting for every joint, then
+Each family (the Kalman filter with a random-walk disturbance, with its fixed gain and with
+its measurement noise per configuration; the momentum observer; Chen's observer with
+Y = diag(c)) is tuned per joint: a grid of one setting for every joint, then
 two rounds that scale each joint's setting by a factor from a finer grid (the joints
 interact, so each round is scored as a whole). The family whose tuned observer scores lowest
 over the joints (the sum of the logarithms) is the choice.
@@ -43,25 +44,33 @@ ROUNDS = 2
 #: differences are exactly zero (simulated, or coarsely quantized) still has
 #: the arithmetic's.
 NOISE_FLOOR = 1e-6
-#: The families, in the order they are reported.
-FAMILIES = ("kalman", "momentum", "chen")
+#: The families, in the order they are reported: the Kalman filter with its fixed
+#: gain and per configuration, the momentum observer, and Chen's.
+FAMILIES = ("kalman", "kalman_per_configuration", "momentum", "chen")
+#: The families that are Kalman filters (--observer kalman).
+KALMAN_FAMILIES = ("kalman", "kalman_per_configuration")
 
 
 @dataclass(frozen=True)
 class Choice:
     """What :func:`choose` picked, and why.
 
-    observer: "kalman", "momentum" or "chen".
+    family: one of FAMILIES.
     settings: the keyword arguments of ndo.Observer besides arm and dt.
     noise: the velocity noise measured from the log.
     scores: per family, its tuned observer's score per joint (mean square of the
       prediction error, N·m²), and the settings that gave it.
     """
 
-    observer: str
+    family: str
     settings: dict[str, Any]
     noise: NoiseLevel
     scores: dict[str, tuple[np.ndarray, dict[str, Any]]] = field(repr=False)
+
+    @property
+    def observer(self) -> str:
+        """The observer picked: "kalman", "momentum" or "chen"."""
+        return str(self.settings["observer"])
 
     def build(self, arm: ndo.Arm, dt: float, **guard: Any) -> ndo.Observer:
         """The chosen observer, fresh, with any guard arguments."""
@@ -74,7 +83,7 @@ class Choice:
         totals = {f: float(np.sum(np.log(s))) for f, (s, _) in self.scores.items()}
         best = min(totals.values())
         for family, (score, settings) in self.scores.items():
-            mark = "picked" if family == self.observer else "      "
+            mark = "picked" if family == self.family else "      "
             rms = ", ".join(f"{np.sqrt(x):.3g}" for x in score)
             ratio = float(np.exp((totals[family] - best) / len(score)))
             lines.append(
@@ -178,6 +187,15 @@ def _families(
                 "observer": "kalman",
                 "velocity_noise": per_joint(sigma),
                 "disturbance_rate": per_joint(x),
+            },
+            KALMAN_GRID,
+        ),
+        "kalman_per_configuration": (
+            lambda x: {
+                "observer": "kalman",
+                "velocity_noise": per_joint(sigma),
+                "disturbance_rate": per_joint(x),
+                "per_configuration": True,
             },
             KALMAN_GRID,
         ),

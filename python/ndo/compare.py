@@ -42,7 +42,7 @@ class Comparison:
         truth = self.truth is not None
         what = "RMS(d − d̂)" if truth else "prediction error (RMS, no truth in the log)"
         lines = [
-            f"{what}, N·m; auto picked {self.choice.observer}",
+            f"{what}, N·m; auto picked {self.choice.family}",
             "",
             f"| observer | settings | {joints} | mean |",
             "|---|---|" + "---|" * (n + 1),
@@ -74,7 +74,7 @@ class Comparison:
             ax.grid(alpha=0.3)
         axes[0, 0].legend(fontsize=7, ncol=3)
         axes[-1, 0].set_xlabel("t, s")
-        fig.suptitle(f"ndo compare: auto picked {self.choice.observer}")
+        fig.suptitle(f"ndo compare: auto picked {self.choice.family}")
         fig.tight_layout()
         fig.savefig(path, dpi=110)
         plt.close(fig)
@@ -98,7 +98,7 @@ def compare(
     raw = one_period_disturbance(arm, theta, dtheta, u, dt, periods)
     skip = theta.shape[0] // 10
     settings = [
-        (f"{family} (auto{', picked' if family == choice.observer else ''})", s)
+        (f"{family} (auto{', picked' if family == choice.family else ''})", s)
         for family, (_, s) in choice.scores.items()
     ]
     for c in gains:

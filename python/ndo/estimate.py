@@ -188,7 +188,8 @@ def _tuned(
     )
     if filt is not None:
         dtheta = filt.run(dtheta)
-    families = ("kalman",) if settings.observer.value == "kalman" else ndo.auto.FAMILIES
+    kalman = settings.observer.value == "kalman"
+    families = ndo.auto.KALMAN_FAMILIES if kalman else ndo.auto.FAMILIES
     try:
         choice = ndo.choose_observer(
             arm,

@@ -72,7 +72,8 @@ pub use observer::{
     DesignState, DisturbanceModel, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, Kalman,
     KalmanNoise, KalmanObserver, KalmanSample, KalmanState, LogRow, Method, Momentum,
     MomentumObserver, MomentumSample, MomentumState, Observer, ObserverState, PAPER_GAIN, RowError,
-    Sample, StabilityLimit, UnknownMethod, Update, stability_limit,
+    Sample, StabilityLimit, TrackingKalman, TrackingKalmanObserver, TrackingKalmanState,
+    UnknownMethod, Update, stability_limit,
 };
 pub use scalar::Scalar;
 pub use two_link::{

@@ -13,7 +13,7 @@ mod plant;
 use ndo_core::nalgebra::{SVector, Vector1, Vector3};
 use ndo_core::{
     Arm, Body, DisturbanceModel, Joint, JointLimits, KalmanNoise, KalmanObserver, SerialArm,
-    Transform,
+    TrackingKalmanObserver, Transform,
 };
 
 const N: usize = 7;
@@ -243,4 +243,72 @@ fn its_error_variance_is_the_continuous_kalman_filters_on_a_true_random_walk() {
         (0.95..1.03).contains(&ratio),
         "variance {variance:.4e}, continuous {continuous:.4e}: ratio {ratio:.4}"
     );
+}
+
+#[test]
+fn tracking_the_configuration_is_the_steady_filter_where_the_inertia_is_constant() {
+    // The flywheel's M does not depend on q: the time-varying filter started
+    // at the steady state stays there, so it is the fixed-gain filter.
+    let noise = KalmanNoise {
+        velocity_noise: Vector1::new(0.01),
+        disturbance_rate: Vector1::new(0.5),
+        model: DisturbanceModel::RandomWalk,
+    };
+    let mut steady = KalmanObserver::kalman(flywheel(), noise, Vector1::zeros(), 1e-3).unwrap();
+    let mut tracking =
+        TrackingKalmanObserver::tracking_kalman(flywheel(), noise, Vector1::zeros(), 1e-3).unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 0..3000 {
+        let t = k as f64 * 1e-3;
+        let w = Vector1::new((3.0 * t).sin() + 0.01 * ((k * 7919) % 13) as f64);
+        let u = Vector1::new((2.0 * t).cos());
+        let a = steady.step(Vector1::zeros(), w, u).unwrap()[0];
+        let b = tracking.step(Vector1::zeros(), w, u).unwrap()[0];
+        worst = worst.max((a - b).abs());
+    }
+    assert!(worst < 1e-9, "{worst:.2e}");
+}
+
+#[test]
+fn tracking_the_configuration_converges_on_the_arm_and_round_trips() {
+    let arm = panda::panda::<f64>();
+    let reference = arm.reference_configuration();
+    let noise = noise(DisturbanceModel::RandomWalk, 1e-3, 50.0);
+    let mut k =
+        TrackingKalmanObserver::tracking_kalman(arm.clone(), noise, reference, 1e-3).unwrap();
+    // The same loop as the steady filter's, through a torque step.
+    let mut q = start();
+    let mut dq = SVector::<f64, N>::zeros();
+    k.step(q, dq, SVector::zeros()).unwrap();
+    let mut worst: f64 = 0.0;
+    for i in 0..1500 {
+        let t = i as f64 * 1e-3;
+        let u = control(&arm, t, &q, &dq, 25.0);
+        for _ in 0..SUBSTEPS {
+            (q, dq) = plant::rk4(&arm, &q, &dq, &u, &constant(), 1e-3 / SUBSTEPS as f64);
+        }
+        let estimate = k.step(q, dq, u).unwrap();
+        if t >= 0.5 {
+            worst = worst.max((constant() - estimate).amax());
+        }
+    }
+    assert!(worst < 1e-3, "{worst:.2e}");
+    let before = k.state();
+    let design = before.design();
+    let parts = k
+        .state_from_parts(
+            before.estimate(),
+            before.last_sample(),
+            before.input(),
+            design.momentum(),
+            *design.covariance(),
+        )
+        .unwrap();
+    assert_eq!(parts, before);
+    let integrated = KalmanNoise {
+        model: DisturbanceModel::IntegratedRandomWalk,
+        ..noise
+    };
+    let e = TrackingKalmanObserver::tracking_kalman(arm, integrated, reference, 1e-3).unwrap_err();
+    assert_eq!(e.argument(), Some("disturbance"));
 }

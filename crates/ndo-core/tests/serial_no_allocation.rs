@@ -7,7 +7,7 @@ mod panda;
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
     Arm, ChenObserver, Design, DisturbanceModel, Gain, KalmanNoise, KalmanObserver,
-    MomentumObserver, Observer, Scalar, SerialArm,
+    MomentumObserver, Observer, Scalar, SerialArm, TrackingKalmanObserver,
 };
 
 use ndo_alloc_count::allocations_of;
@@ -146,4 +146,22 @@ fn steps_with_irregular_periods<D: Design<f64, 7>>(obs: &mut Observer<f64, D, 7>
         }
     });
     (n, sink)
+}
+
+#[test]
+fn a_tracking_kalman_filter_on_the_chain_does_not_allocate() {
+    let arm = panda::panda::<f64>();
+    let reference = arm.reference_configuration();
+    let noise = KalmanNoise {
+        velocity_noise: SVector::repeat(0.01),
+        disturbance_rate: SVector::repeat(1.0),
+        model: DisturbanceModel::RandomWalk,
+    };
+    let mut obs = TrackingKalmanObserver::tracking_kalman(arm, noise, reference, 1e-3).unwrap();
+    let (n, sink) = steps_with_irregular_periods(&mut obs);
+    assert_eq!(
+        n, 0,
+        "{n} allocations in {CALLS} tracking Kalman-filter steps"
+    );
+    assert!(sink.is_finite());
 }

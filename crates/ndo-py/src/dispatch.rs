@@ -11,7 +11,9 @@
 //! constant, so that every method is written once. The list of joint counts
 //! is written once too, in the `dispatch!` invocation below.
 
-use ndo_core::{ChenObserver, KalmanObserver, MomentumObserver, SerialArm, TwoLinkArm};
+use ndo_core::{
+    ChenObserver, KalmanObserver, MomentumObserver, SerialArm, TrackingKalmanObserver, TwoLinkArm,
+};
 
 use crate::errors::{NdoResult, parameter};
 use crate::observer::{ChenSettings, GainSpec, KalmanSettings, ObserverSettings};
@@ -20,7 +22,7 @@ use crate::observer::{ChenSettings, GainSpec, KalmanSettings, ObserverSettings};
 /// list of (variant, joint count). `$d` is a literal `$`, passed in so that
 /// the generated macros can have metavariables of their own.
 macro_rules! dispatch {
-    ($d:tt; $($variant:ident / $momentum:ident / $kalman:ident = $n:literal),+ $(,)?) => {
+    ($d:tt; $($variant:ident / $momentum:ident / $kalman:ident / $tracking:ident = $n:literal),+ $(,)?) => {
         /// The most joints a Python arm may have.
         pub const MAX_JOINTS: usize = { let mut m = 0; $(if $n > m { m = $n; })+ m };
 
@@ -60,6 +62,12 @@ macro_rules! dispatch {
             $(
                 #[doc = concat!("The Kalman filter, on a serial chain of ", stringify!($n), " joints.")]
                 $kalman(KalmanObserver<f64, SerialArm<f64, $n>, $n>),
+            )+
+            /// The Kalman filter per configuration, on the two-link arm.
+            TrackingTwoLink(TrackingKalmanObserver<f64, TwoLinkArm<f64>, 2>),
+            $(
+                #[doc = concat!("The Kalman filter per configuration, on a serial chain of ", stringify!($n), " joints.")]
+                $tracking(TrackingKalmanObserver<f64, SerialArm<f64, $n>, $n>),
             )+
         }
 
@@ -160,6 +168,16 @@ macro_rules! dispatch {
                             $crate::dispatch::AnyObserver::$kalman($d o),
                         ) => $d body,
                     )+
+                    (
+                        $crate::dispatch::AnyArm::TwoLink($d a),
+                        $crate::dispatch::AnyObserver::TrackingTwoLink($d o),
+                    ) => $d body,
+                    $(
+                        (
+                            $crate::dispatch::AnyArm::$variant($d a),
+                            $crate::dispatch::AnyObserver::$tracking($d o),
+                        ) => $d body,
+                    )+
                     ($d a, $d o) => $d otherwise(($d a, $d o)),
                 }
             };
@@ -203,6 +221,18 @@ macro_rules! dispatch {
                     }
                     $(
                         $crate::dispatch::AnyObserver::$kalman($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                    $crate::dispatch::AnyObserver::TrackingTwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$tracking($d o) => {
                             #[allow(dead_code)]
                             const $d n: usize = $n;
                             $d body
@@ -259,6 +289,29 @@ macro_rules! dispatch {
         }
         pub(crate) use with_kalman;
 
+        /// `with_tracking!(value, o, N => body, otherwise)`: as `with_observer!`
+        /// for the Kalman filter per configuration; `otherwise` for any other.
+        macro_rules! with_tracking {
+            ($d value:expr, $d o:ident, $d n:ident => $d body:expr, $d otherwise:expr) => {
+                match $d value {
+                    $crate::dispatch::AnyObserver::TrackingTwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$tracking($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                    _ => $d otherwise,
+                }
+            };
+        }
+        pub(crate) use with_tracking;
+
         impl AnyObserver {
             /// The arm, as Python sees it.
             pub fn arm(&self) -> AnyArm {
@@ -269,6 +322,8 @@ macro_rules! dispatch {
                     $(AnyObserver::$momentum(o) => AnyArm::$variant(o.arm().clone()),)+
                     AnyObserver::KalmanTwoLink(o) => AnyArm::TwoLink(*o.arm()),
                     $(AnyObserver::$kalman(o) => AnyArm::$variant(o.arm().clone()),)+
+                    AnyObserver::TrackingTwoLink(o) => AnyArm::TwoLink(*o.arm()),
+                    $(AnyObserver::$tracking(o) => AnyArm::$variant(o.arm().clone()),)+
                 }
             }
 
@@ -294,9 +349,13 @@ macro_rules! dispatch {
                 kalman: &KalmanSettings<'_, '_>,
                 settings: &ObserverSettings<'_, '_>,
             ) -> NdoResult<Self> {
-                Ok(match arm {
-                    AnyArm::TwoLink(a) => AnyObserver::KalmanTwoLink(settings.kalman(a, kalman)?),
-                    $(AnyArm::$variant(a) => AnyObserver::$kalman(settings.kalman(a, kalman)?),)+
+                Ok(match (arm, kalman.per_configuration) {
+                    (AnyArm::TwoLink(a), false) => AnyObserver::KalmanTwoLink(settings.kalman(a, kalman)?),
+                    (AnyArm::TwoLink(a), true) => AnyObserver::TrackingTwoLink(settings.tracking_kalman(a, kalman)?),
+                    $(
+                        (AnyArm::$variant(a), false) => AnyObserver::$kalman(settings.kalman(a, kalman)?),
+                        (AnyArm::$variant(a), true) => AnyObserver::$tracking(settings.tracking_kalman(a, kalman)?),
+                    )+
                 })
             }
         }
@@ -327,13 +386,13 @@ macro_rules! dispatch {
 }
 
 dispatch!($;
-    Serial1 / MomentumSerial1 / KalmanSerial1 = 1,
-    Serial2 / MomentumSerial2 / KalmanSerial2 = 2,
-    Serial3 / MomentumSerial3 / KalmanSerial3 = 3,
-    Serial4 / MomentumSerial4 / KalmanSerial4 = 4,
-    Serial5 / MomentumSerial5 / KalmanSerial5 = 5,
-    Serial6 / MomentumSerial6 / KalmanSerial6 = 6,
-    Serial7 / MomentumSerial7 / KalmanSerial7 = 7,
+    Serial1 / MomentumSerial1 / KalmanSerial1 / TrackingSerial1 = 1,
+    Serial2 / MomentumSerial2 / KalmanSerial2 / TrackingSerial2 = 2,
+    Serial3 / MomentumSerial3 / KalmanSerial3 / TrackingSerial3 = 3,
+    Serial4 / MomentumSerial4 / KalmanSerial4 / TrackingSerial4 = 4,
+    Serial5 / MomentumSerial5 / KalmanSerial5 / TrackingSerial5 = 5,
+    Serial6 / MomentumSerial6 / KalmanSerial6 / TrackingSerial6 = 6,
+    Serial7 / MomentumSerial7 / KalmanSerial7 / TrackingSerial7 = 7,
 );
 
 impl AnyArm {
@@ -355,7 +414,12 @@ impl AnyObserver {
             self,
             _o,
             N => "chen",
-            with_kalman!(self, _o, N => "kalman", "momentum")
+            with_kalman!(
+                self,
+                _o,
+                N => "kalman",
+                with_tracking!(self, _o, N => "kalman", "momentum")
+            )
         )
     }
 

@@ -8,6 +8,7 @@ use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
     ChenObserver, DEFAULT_SAMPLE_TIME, DisturbanceModel, FaultPolicy, Gain, Guard, Health,
     KalmanNoise, KalmanObserver, LogRow, Method, MomentumObserver, PAPER_GAIN,
+    TrackingKalmanObserver,
 };
 use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -19,7 +20,7 @@ use crate::convert::{
     vector,
 };
 use crate::dispatch::AnyObserver;
-use crate::dispatch::{with_arm, with_chen, with_kalman, with_observer};
+use crate::dispatch::{with_arm, with_chen, with_kalman, with_observer, with_tracking};
 use crate::errors::{NdoResult, in_use, input, parameter};
 use crate::health::PyHealth;
 
@@ -278,7 +279,7 @@ impl PyObserver {
         arm, c=None, dt=None, method=None, d0=None, *, observer="chen", gain=None,
         dtheta_max=None, u_max=None, dt_ratio_max=None, certified_dtheta2_max=None,
         saturation=None, on_fault="raise", velocity_noise=None, disturbance_rate=None,
-        disturbance=None, reference=None
+        disturbance=None, reference=None, per_configuration=false
     ))]
     fn new(
         arm: &Bound<'_, PyAny>,
@@ -298,6 +299,7 @@ impl PyObserver {
         disturbance_rate: Option<&Bound<'_, PyAny>>,
         disturbance: Option<&str>,
         reference: Option<&Bound<'_, PyAny>>,
+        per_configuration: bool,
     ) -> NdoResult<Self> {
         let kind = observer_kind(observer)?;
         let velocity_noise = velocity_noise.filter(|v| !v.is_none());
@@ -309,6 +311,7 @@ impl PyObserver {
                 ("disturbance_rate", disturbance_rate.is_some()),
                 ("disturbance", disturbance.is_some()),
                 ("reference", reference.is_some()),
+                ("per_configuration", per_configuration),
             ];
             if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
                 return Err(kalman_only(name, kind).into());
@@ -376,6 +379,7 @@ impl PyObserver {
                 })?,
                 model: disturbance_model(disturbance.unwrap_or("random_walk"))?,
                 reference,
+                per_configuration,
             };
             let inner = AnyObserver::kalman(arm, &settings, &common)?;
             return Ok(Self::from_inner(inner, GainSpec::FromNoise, arm_object));
@@ -560,25 +564,33 @@ impl PyObserver {
             );
             (args, pickled)
         });
-        let pickled = with_kalman!(&inner, o, N => {
-            let k = o.design();
-            let noise = k.noise();
-            kwargs.set_item("velocity_noise", noise.velocity_noise.as_slice().to_vec())?;
-            kwargs.set_item("disturbance_rate", noise.disturbance_rate.as_slice().to_vec())?;
-            kwargs.set_item("disturbance", noise.model.name())?;
-            kwargs.set_item("reference", k.reference().as_slice().to_vec())?;
+        if let Some(k) = inner.kalman_view() {
+            kwargs.set_item("velocity_noise", k.velocity_noise)?;
+            kwargs.set_item("disturbance_rate", k.disturbance_rate)?;
+            kwargs.set_item("disturbance", k.model.name())?;
+            kwargs.set_item("reference", k.reference)?;
+            kwargs.set_item("per_configuration", k.per_configuration)?;
+        }
+        let flat = |m: &[f64]| m.to_vec();
+        let filter: Option<KalmanPickle> = with_kalman!(&inner, o, N => {
             let state = o.state();
-            let filter = state.design();
-            let covariance = filter
+            let f = state.design();
+            let covariance = f
                 .covariance()
                 .map(|c| c.iter().flat_map(|m| m.transpose().as_slice().to_vec()).collect());
-            let (e, last, h, u, _) = pickled;
-            (e, last, h, u, Some((
-                filter.momentum().as_slice().to_vec(),
-                filter.rate().as_slice().to_vec(),
-                covariance,
-            )))
-        }, pickled);
+            Some((flat(f.momentum().as_slice()), flat(f.rate().as_slice()), covariance))
+        }, with_tracking!(&inner, o, N => {
+            let state = o.state();
+            let f = state.design();
+            let covariance = f
+                .covariance()
+                .iter()
+                .flat_map(|m| m.transpose().as_slice().to_vec())
+                .collect();
+            Some((flat(f.momentum().as_slice()), Vec::new(), Some(covariance)))
+        }, None));
+        let (e, last, h, u, _) = pickled;
+        let pickled: ObserverPickle = (e, last, h, u, filter);
         let rebuild = py.import("ndo._ndo")?.getattr("_rebuild")?;
         PyTuple::new(
             py,
@@ -632,26 +644,12 @@ impl PyObserver {
                 Some(u) => Some(v("input", u)?),
                 None => None,
             };
-            let filter = match &filter {
-                None => None,
-                Some((p, r, c)) => {
-                    let covariance = match c {
-                        None => None,
-                        Some(c) if c.len() == 9 * N => Some(core::array::from_fn(|i| {
-                            Matrix3::from_row_slice(&c[9 * i..9 * i + 9])
-                        })),
-                        Some(c) => {
-                            return Err(input(
-                                "covariance",
-                                format!("covariance has {} values; the filter has {}", c.len(), 9 * N),
-                            )
-                            .into());
-                        }
-                    };
-                    Some((v("momentum", p)?, v("rate", r)?, covariance))
-                }
+            let parts = StateParts {
+                estimate,
+                last,
+                input: carried,
+                filter: filter.clone(),
             };
-            let parts = StateParts { estimate, last, input: carried, filter };
             let restored = o.state_from(parts)?;
             o.set_health(health)?;
             o.restore(restored);
@@ -844,9 +842,10 @@ impl PyObserver {
     /// the other observers).
     #[getter]
     fn velocity_noise<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
-        with_kalman!(&*self.lock()?, o, N => {
-            Ok(Some(float_tuple(py, &o.design().noise().velocity_noise)?))
-        }, Ok(None))
+        match self.lock()?.kalman_view() {
+            Some(k) => Ok(Some(PyTuple::new(py, k.velocity_noise)?)),
+            None => Ok(None),
+        }
     }
 
     /// The Kalman filter's disturbance rate σ_w per joint (N·m/√s for the
@@ -854,25 +853,35 @@ impl PyObserver {
     /// observers).
     #[getter]
     fn disturbance_rate<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
-        with_kalman!(&*self.lock()?, o, N => {
-            Ok(Some(float_tuple(py, &o.design().noise().disturbance_rate)?))
-        }, Ok(None))
+        match self.lock()?.kalman_view() {
+            Some(k) => Ok(Some(PyTuple::new(py, k.disturbance_rate)?)),
+            None => Ok(None),
+        }
     }
 
     /// The Kalman filter's model of d: "random_walk" or
     /// "integrated_random_walk" (None for the other observers).
     #[getter]
     fn disturbance(&self) -> PyResult<Option<&'static str>> {
-        Ok(with_kalman!(&*self.lock()?, o, N => Some(o.design().noise().model.name()), None))
+        Ok(self.lock()?.kalman_view().map(|k| k.model.name()))
     }
 
     /// The configuration at which the Kalman filter takes its measurement
-    /// noise M R M, rad (None for the other observers).
+    /// noise M R M (its starting covariance, with per_configuration), rad
+    /// (None for the other observers).
     #[getter]
     fn reference<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
-        with_kalman!(&*self.lock()?, o, N => {
-            Ok(Some(float_tuple(py, o.design().reference())?))
-        }, Ok(None))
+        match self.lock()?.kalman_view() {
+            Some(k) => Ok(Some(PyTuple::new(py, k.reference)?)),
+            None => Ok(None),
+        }
+    }
+
+    /// Whether the Kalman filter takes its measurement noise at every
+    /// sample's configuration (None for the other observers).
+    #[getter]
+    fn per_configuration(&self) -> PyResult<Option<bool>> {
+        Ok(self.lock()?.kalman_view().map(|k| k.per_configuration))
     }
 
     /// Which observer this is: "chen", "momentum" or "kalman".
@@ -927,25 +936,25 @@ impl PyObserver {
             GainSpec::Matrix(_) => "gain=...".to_owned(),
             GainSpec::FromNoise => String::new(),
         };
-        if let Some(text) = with_kalman!(&inner, o, N => {
-            let noise = o.design().noise();
-            let tuple = |v: &SVector<f64, N>| {
+        let dt = with_observer!(&inner, o, N => py_repr(py, o.sample_time()));
+        if let Some(k) = inner.kalman_view() {
+            let tuple = |v: &[f64]| {
                 let each: Vec<String> = v.iter().map(|x| py_repr(py, *x)).collect();
                 format!("({})", each.join(", "))
             };
-            Some(format!(
-                "Observer(arm={arm}, dt={}, observer='kalman', velocity_noise={}, \
-                 disturbance_rate={}, disturbance={})",
-                py_repr(py, o.sample_time()),
-                tuple(&noise.velocity_noise),
-                tuple(&noise.disturbance_rate),
-                py_repr(py, noise.model.name()),
-            ))
-        }, None)
-        {
-            return Ok(text);
+            let tracking = if k.per_configuration {
+                ", per_configuration=True"
+            } else {
+                ""
+            };
+            return Ok(format!(
+                "Observer(arm={arm}, dt={dt}, observer='kalman', velocity_noise={}, \
+                 disturbance_rate={}, disturbance={}{tracking})",
+                tuple(&k.velocity_noise),
+                tuple(&k.disturbance_rate),
+                py_repr(py, k.model.name()),
+            ));
         }
-        let dt = with_observer!(&inner, o, N => py_repr(py, o.sample_time()));
         Ok(with_chen!(
             &inner,
             o,
@@ -1075,16 +1084,17 @@ pub struct KalmanSettings<'a, 'py> {
     pub disturbance_rate: &'a Bound<'py, PyAny>,
     pub model: DisturbanceModel,
     pub reference: Option<&'a Bound<'py, PyAny>>,
+    /// The measurement noise at every sample's configuration (the
+    /// time-varying filter) instead of at the reference.
+    pub per_configuration: bool,
 }
 
-impl ObserverSettings<'_, '_> {
-    /// The Kalman filter on `arm` with `kalman`.
-    pub fn kalman<A: ndo_core::Arm<f64, N>, const N: usize>(
+impl KalmanSettings<'_, '_> {
+    /// The noise and the reference configuration for an N-joint `arm`.
+    fn parts<A: ndo_core::Arm<f64, N>, const N: usize>(
         &self,
-        arm: A,
-        kalman: &KalmanSettings<'_, '_>,
-    ) -> NdoResult<KalmanObserver<f64, A, N>> {
-        let guard = self.guard::<N>(None)?;
+        arm: &A,
+    ) -> NdoResult<(KalmanNoise<f64, N>, SVector<f64, N>)> {
         let per_joint = |v: &Bound<'_, PyAny>, name: &str| -> PyResult<SVector<f64, N>> {
             match v.extract::<f64>() {
                 Ok(x) => Ok(SVector::repeat(x)),
@@ -1092,17 +1102,45 @@ impl ObserverSettings<'_, '_> {
             }
         };
         let noise = KalmanNoise {
-            velocity_noise: per_joint(kalman.velocity_noise, "velocity_noise")?,
-            disturbance_rate: per_joint(kalman.disturbance_rate, "disturbance_rate")?,
-            model: kalman.model,
+            velocity_noise: per_joint(self.velocity_noise, "velocity_noise")?,
+            disturbance_rate: per_joint(self.disturbance_rate, "disturbance_rate")?,
+            model: self.model,
         };
-        let reference = match kalman.reference {
+        let reference = match self.reference {
             Some(q) => vector::<N>(q, "reference")?,
             None => arm.reference_configuration(),
         };
+        Ok((noise, reference))
+    }
+}
+
+impl ObserverSettings<'_, '_> {
+    /// The Kalman filter on `arm` with `kalman` (its fixed-gain form).
+    pub fn kalman<A: ndo_core::Arm<f64, N>, const N: usize>(
+        &self,
+        arm: A,
+        kalman: &KalmanSettings<'_, '_>,
+    ) -> NdoResult<KalmanObserver<f64, A, N>> {
+        let guard = self.guard::<N>(None)?;
+        let (noise, reference) = kalman.parts(&arm)?;
         Ok(KalmanObserver::kalman(arm, noise, reference, self.dt)?
             .with_initial_estimate(self.initial_estimate::<N>()?)?
             .with_guard(guard)?)
+    }
+
+    /// The Kalman filter per configuration on `arm` with `kalman`.
+    pub fn tracking_kalman<A: ndo_core::Arm<f64, N>, const N: usize>(
+        &self,
+        arm: A,
+        kalman: &KalmanSettings<'_, '_>,
+    ) -> NdoResult<TrackingKalmanObserver<f64, A, N>> {
+        let guard = self.guard::<N>(None)?;
+        let (noise, reference) = kalman.parts(&arm)?;
+        Ok(
+            TrackingKalmanObserver::tracking_kalman(arm, noise, reference, self.dt)?
+                .with_initial_estimate(self.initial_estimate::<N>()?)?
+                .with_guard(guard)?,
+        )
     }
 }
 
@@ -1152,16 +1190,45 @@ impl<'a> ChenSettings<'a, '_> {
 }
 
 /// A pickled state's parts: what every observer carries, and the Kalman
-/// filter's own P̂, ḋ̂ and covariance.
+/// filter's own state as pickled (its design parses it).
 struct StateParts<const N: usize> {
     estimate: SVector<f64, N>,
     last: Option<(SVector<f64, N>, SVector<f64, N>)>,
     input: Option<SVector<f64, N>>,
-    filter: Option<KalmanParts<N>>,
+    filter: Option<KalmanPickle>,
 }
 
-/// P̂, ḋ̂ and the covariance off the steady state.
-type KalmanParts<const N: usize> = (SVector<f64, N>, SVector<f64, N>, Option<[Matrix3<f64>; N]>);
+/// `values` as an N-vector, or InputError naming `name`.
+fn part<const N: usize>(name: &str, values: &[f64]) -> NdoResult<SVector<f64, N>> {
+    if values.len() != N {
+        return Err(input(
+            name,
+            format!(
+                "{name} has {} values; the observer has {N} joints",
+                values.len()
+            ),
+        )
+        .into());
+    }
+    Ok(SVector::from_column_slice(values))
+}
+
+/// `values` as `count` row-major square blocks of size `side`, or
+/// InputError naming the covariance.
+fn blocks(values: &[f64], count: usize, side: usize) -> NdoResult<Vec<Vec<f64>>> {
+    if values.len() != count * side * side {
+        return Err(input(
+            "covariance",
+            format!(
+                "covariance has {} values; the filter has {}",
+                values.len(),
+                count * side * side
+            ),
+        )
+        .into());
+    }
+    Ok(values.chunks(side * side).map(<[f64]>::to_vec).collect())
+}
 
 /// Rebuilds an observer's state from pickled parts, each design from its own.
 trait FromParts<const N: usize>: Sized {
@@ -1180,6 +1247,17 @@ fn no_filter<const N: usize>(parts: &StateParts<N>) -> NdoResult<()> {
         )
         .into()),
     }
+}
+
+/// The Kalman filter's pickled state, or InputError if there is none.
+fn filter_of<const N: usize>(parts: &StateParts<N>) -> NdoResult<&KalmanPickle> {
+    parts.filter.as_ref().ok_or_else(|| {
+        input(
+            "state",
+            "the pickled state lacks the Kalman filter's own state".to_owned(),
+        )
+        .into()
+    })
 }
 
 impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for ChenObserver<f64, A, N> {
@@ -1201,20 +1279,81 @@ impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for MomentumObserver
 impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for KalmanObserver<f64, A, N> {
     type State = ndo_core::ObserverState<ndo_core::KalmanState<f64, N>, f64, N>;
     fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
-        let Some((momentum, rate, covariance)) = parts.filter else {
-            return Err(input(
-                "state",
-                "the pickled state lacks the Kalman filter's own state".to_owned(),
-            )
-            .into());
+        let (momentum, rate, covariance) = filter_of(&parts)?;
+        let covariance = match covariance {
+            None => None,
+            Some(c) => {
+                let b = blocks(c, N, 3)?;
+                Some(core::array::from_fn(|i| Matrix3::from_row_slice(&b[i])))
+            }
         };
         Ok(self.state_from_parts(
             parts.estimate,
             parts.last,
             parts.input,
-            (momentum, rate),
+            (part::<N>("momentum", momentum)?, part::<N>("rate", rate)?),
             covariance,
         )?)
+    }
+}
+
+impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for TrackingKalmanObserver<f64, A, N> {
+    type State = ndo_core::ObserverState<ndo_core::TrackingKalmanState<f64, N>, f64, N>;
+    fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
+        let (momentum, _, covariance) = filter_of(&parts)?;
+        let Some(c) = covariance else {
+            return Err(input(
+                "covariance",
+                "the filter per configuration needs its covariance".to_owned(),
+            )
+            .into());
+        };
+        let b = blocks(c, 3, N)?;
+        let covariance = core::array::from_fn(|i| SMatrix::from_row_slice(&b[i]));
+        Ok(self.state_from_parts(
+            parts.estimate,
+            parts.last,
+            parts.input,
+            part::<N>("momentum", momentum)?,
+            covariance,
+        )?)
+    }
+}
+
+/// What Python sees of either Kalman filter's settings.
+pub struct KalmanView {
+    pub velocity_noise: Vec<f64>,
+    pub disturbance_rate: Vec<f64>,
+    pub model: DisturbanceModel,
+    pub reference: Vec<f64>,
+    pub per_configuration: bool,
+}
+
+impl AnyObserver {
+    /// The Kalman filter's settings, if it is one.
+    pub fn kalman_view(&self) -> Option<KalmanView> {
+        with_kalman!(self, o, N => {
+            let k = o.design();
+            Some(view_of::<N>(k.noise(), k.reference().as_slice(), false))
+        }, with_tracking!(self, o, N => {
+            let k = o.design();
+            Some(view_of::<N>(k.noise(), k.reference().as_slice(), true))
+        }, None))
+    }
+}
+
+/// The settings of a Kalman filter on N joints as Python sees them.
+fn view_of<const N: usize>(
+    noise: &KalmanNoise<f64, N>,
+    reference: &[f64],
+    per_configuration: bool,
+) -> KalmanView {
+    KalmanView {
+        velocity_noise: noise.velocity_noise.as_slice().to_vec(),
+        disturbance_rate: noise.disturbance_rate.as_slice().to_vec(),
+        model: noise.model,
+        reference: reference.to_vec(),
+        per_configuration,
     }
 }
 

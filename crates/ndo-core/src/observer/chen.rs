@@ -7,8 +7,9 @@ use crate::error::{Error, check_ceiling, check_input, check_sample_time};
 use crate::model::Arm;
 use crate::numerics::exp_times_vector::ExpPlan;
 use crate::numerics::pade::norm1;
+use crate::observer::design::held_sample_state;
 use crate::observer::{
-    Design, DesignState, Gain, Method, Observer, ObserverState, Sample, Update, stability_limit,
+    Design, Gain, Method, Observer, ObserverState, Sample, Update, stability_limit,
 };
 
 /// A sample as Chen's observer keeps it for the hold over the next period.
@@ -28,31 +29,7 @@ pub struct ChenState<T: Scalar, const N: usize> {
     last: Option<ChenSample<T, N>>,
 }
 
-impl<T: Scalar, const N: usize> DesignState<T, N> for ChenState<T, N> {
-    #[inline]
-    fn estimate(&self) -> SVector<T, N> {
-        self.estimate
-    }
-
-    #[inline]
-    fn with_estimate(self, estimate: SVector<T, N>) -> Self {
-        Self { estimate, ..self }
-    }
-
-    #[inline]
-    fn has_sample(&self) -> bool {
-        self.last.is_some()
-    }
-
-    #[inline]
-    fn forget_sample(self) -> Self {
-        Self { last: None, ..self }
-    }
-
-    fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
-        self.last.map(|s| (s.theta, s.dtheta))
-    }
-}
+held_sample_state!(ChenState);
 
 /// The nonlinear disturbance observer of Chen et al. (2000), for any arm and
 /// any admissible gain Y (docs/theory.md §3):

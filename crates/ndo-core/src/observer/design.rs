@@ -31,6 +31,42 @@ pub trait DesignState<T: Scalar, const N: usize>: Copy + PartialEq + Debug {
     fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)>;
 }
 
+/// Implements [`DesignState`] for a design's state struct `$state<T, N>` with
+/// the fields `estimate: SVector<T, N>` and `last: Option<…>`, whose held
+/// sample has the fields `theta` and `dtheta`: every design's state so far.
+macro_rules! held_sample_state {
+    ($state:ident) => {
+        impl<T: $crate::Scalar, const N: usize> $crate::observer::DesignState<T, N>
+            for $state<T, N>
+        {
+            #[inline]
+            fn estimate(&self) -> nalgebra::SVector<T, N> {
+                self.estimate
+            }
+
+            #[inline]
+            fn with_estimate(self, estimate: nalgebra::SVector<T, N>) -> Self {
+                Self { estimate, ..self }
+            }
+
+            #[inline]
+            fn has_sample(&self) -> bool {
+                self.last.is_some()
+            }
+
+            #[inline]
+            fn forget_sample(self) -> Self {
+                Self { last: None, ..self }
+            }
+
+            fn last_sample(&self) -> Option<(nalgebra::SVector<T, N>, nalgebra::SVector<T, N>)> {
+                self.last.map(|s| (s.theta, s.dtheta))
+            }
+        }
+    };
+}
+pub(crate) use held_sample_state;
+
 /// One sample as a design sees it: θ_k and θ̇_k at t_k, and the input that
 /// acted during the period that just ended.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -11,7 +11,8 @@ use crate::error::{
 use crate::model::Arm;
 use crate::numerics::riccati::filter_riccati;
 use crate::numerics::symmetric_eigen::symmetric_eigen;
-use crate::observer::{Design, DesignState, Observer, ObserverState, Sample, Update};
+use crate::observer::design::held_sample_state;
+use crate::observer::{Design, Observer, ObserverState, Sample, Update};
 
 /// How the filter models the disturbance between samples.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -111,31 +112,7 @@ impl<T: Scalar, const N: usize> KalmanState<T, N> {
     }
 }
 
-impl<T: Scalar, const N: usize> DesignState<T, N> for KalmanState<T, N> {
-    #[inline]
-    fn estimate(&self) -> SVector<T, N> {
-        self.estimate
-    }
-
-    #[inline]
-    fn with_estimate(self, estimate: SVector<T, N>) -> Self {
-        Self { estimate, ..self }
-    }
-
-    #[inline]
-    fn has_sample(&self) -> bool {
-        self.last.is_some()
-    }
-
-    #[inline]
-    fn forget_sample(self) -> Self {
-        Self { last: None, ..self }
-    }
-
-    fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
-        self.last.map(|s| (s.theta, s.dtheta))
-    }
-}
+held_sample_state!(KalmanState);
 
 /// The disturbance Kalman filter (docs/theory.md §13).
 ///
@@ -365,6 +342,21 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Kalman<T, A, N> {
     pub fn steady_gains(&self) -> (SVector<T, N>, SVector<T, N>, SVector<T, N>) {
         let g = &self.nominal;
         (g.momentum, g.disturbance, g.rate)
+    }
+
+    /// The steady-state posterior covariance of the random-walk filter in
+    /// physical coordinates, as the blocks (Π_PP, Π_Pd, Π_dd) of the 2N×2N
+    /// matrix over (P, d): each channel's normalized covariance scaled back
+    /// by h^(3 − i − j) and taken through T⁻¹.
+    pub(crate) fn steady_blocks(&self) -> [SMatrix<T, N, N>; 3] {
+        let h = self.h;
+        let scales = [h * h * h, h * h, h];
+        let entries = [(0, 0), (0, 1), (1, 1)];
+        core::array::from_fn(|b| {
+            let (i, j) = entries[b];
+            let diagonal = SVector::<T, N>::from_fn(|c, _| self.posterior[c][(i, j)] * scales[b]);
+            self.from_channels * SMatrix::from_diagonal(&diagonal) * self.from_channels.transpose()
+        })
     }
 
     /// The gains of one exact Kalman step over a period `h` from the

@@ -15,6 +15,7 @@ mod log;
 mod method;
 mod momentum;
 mod stability;
+mod tracking_kalman;
 
 pub use basic::BasicObserver;
 pub use chen::{Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, PAPER_GAIN};
@@ -31,3 +32,4 @@ pub use log::{LogRow, RowError};
 pub use method::{Method, UnknownMethod};
 pub use momentum::{Momentum, MomentumObserver, MomentumSample, MomentumState};
 pub use stability::{StabilityLimit, stability_limit};
+pub use tracking_kalman::{TrackingKalman, TrackingKalmanObserver, TrackingKalmanState};

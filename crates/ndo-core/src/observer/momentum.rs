@@ -9,7 +9,8 @@ use crate::error::{
     Error, check_ceiling, check_input, check_sample_time, require_each, require_positive,
 };
 use crate::model::Arm;
-use crate::observer::{Design, DesignState, Observer, ObserverState, Sample, Update};
+use crate::observer::design::held_sample_state;
+use crate::observer::{Design, Observer, ObserverState, Sample, Update};
 
 /// What the momentum observer keeps of a sample: the generalized momentum
 /// P = M(q) q̇ and its drift β = g(q) − Cᵀ(q, q̇) q̇ (so Ṗ = τ + d − β).
@@ -29,31 +30,7 @@ pub struct MomentumState<T: Scalar, const N: usize> {
     last: Option<MomentumSample<T, N>>,
 }
 
-impl<T: Scalar, const N: usize> DesignState<T, N> for MomentumState<T, N> {
-    #[inline]
-    fn estimate(&self) -> SVector<T, N> {
-        self.estimate
-    }
-
-    #[inline]
-    fn with_estimate(self, estimate: SVector<T, N>) -> Self {
-        Self { estimate, ..self }
-    }
-
-    #[inline]
-    fn has_sample(&self) -> bool {
-        self.last.is_some()
-    }
-
-    #[inline]
-    fn forget_sample(self) -> Self {
-        Self { last: None, ..self }
-    }
-
-    fn last_sample(&self) -> Option<(SVector<T, N>, SVector<T, N>)> {
-        self.last.map(|s| (s.theta, s.dtheta))
-    }
-}
+held_sample_state!(MomentumState);
 
 /// The momentum observer (docs/theory.md §11). With p(q, q̇) = c M(q) q̇ in
 /// Chen's construction (9)–(13), L = ∂p/∂q̇ · M⁻¹ = c I for every arm, and
