@@ -114,6 +114,7 @@ def panda_criterion() -> dict[str, dict[str, float]] | None:
     names = ["inertia", "bias", "inertia_and_inverse", "expm", "momentum_and_drift"]
     names += [f"observer_step/{m}" for m in (*PANDA_METHODS, "momentum")]
     names += [f"observer_step/kalman_{m}" for m in KALMAN_MODELS]
+    names += ["observer_step/kalman_per_configuration"]
     try:
         return {n: criterion(f"panda_f64/{n}") for n in names}
     except FileNotFoundError:
@@ -213,6 +214,13 @@ def panda_section(w, pr, pp) -> None:
             )
             for m, label in KALMAN_MODELS.items()
         ]
+        rows += [
+            (
+                "whole Kalman-filter step per configuration, random walk (M R M at every sample)",
+                "observer_step/kalman_per_configuration",
+                None,
+            )
+        ]
         for label, key, issue in rows:
             ref = ns(ISSUE[issue]) if issue else ""
             share = f"{pr[key]['median'] / step:.0%}"
@@ -229,13 +237,19 @@ def panda_section(w, pr, pp) -> None:
             f"{pr[f'observer_step/kalman_{m}']['median'] / mom:.2f}× for the {label}"
             for m, label in KALMAN_MODELS.items()
         )
+        kal += (
+            f", and {pr['observer_step/kalman_per_configuration']['median'] / mom:.2f}× for the "
+            "random walk per configuration"
+        )
         w(
             "\nThe Kalman filter's step (σ_w = 0.3 N·m/√s for the random walk, 1.0 N·m/s/√s for "
             "the integrated random walk, M R M at the arm's reference configuration) takes, "
             f"against the momentum-observer step of the same run: {kal}. It makes the same one "
             "pass for M q̇ and g − Cᵀ q̇, and its update adds three 7×7 matrix–vector products "
             "into and out of the decoupled channels (four for the integrated random walk). The "
-            "issue sets no target for it.\n"
+            "filter per configuration also forms M(q) by CRBA, factors the 7×7 innovation "
+            "covariance and updates the 2N-state covariance's blocks. The issue sets no target "
+            "for either.\n"
         )
     if pp is None:
         w("Pinocchio is not installed: no Python figures for the Panda.\n")

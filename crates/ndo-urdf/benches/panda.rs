@@ -21,7 +21,10 @@
 //!   step of the disturbance Kalman filter at its nominal h = 1 ms (so the
 //!   steady-state gain), σ_v = 0.01 rad/s on every joint, σ_w = 0.3 for the
 //!   random walk and 1.0 for the integrated random walk, the measurement
-//!   noise taken at the arm's reference configuration.
+//!   noise taken at the arm's reference configuration;
+//! - `observer_step/kalman_per_configuration`: one whole step of the Kalman
+//!   filter per configuration (random walk, σ_w = 0.3): M(q) and an N×N
+//!   Cholesky factor at every sample, with the covariance carried.
 //!
 //! Every call sees a new state of a smooth, 1 s periodic motion (1000
 //! samples at 1 kHz within the joint limits), as in a real loop.
@@ -38,7 +41,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group};
 use ndo_core::nalgebra::{SMatrix, SVector, Vector3};
 use ndo_core::{
     Arm, ChenObserver, DisturbanceModel, Gain, KalmanNoise, KalmanObserver, Method,
-    MomentumObserver, SerialArm,
+    MomentumObserver, SerialArm, TrackingKalmanObserver,
 };
 
 #[path = "../../ndo-core/benches/support/criterion_config.rs"]
@@ -229,6 +232,30 @@ fn bench_panda(c: &mut Criterion) {
             "{name}: the covariance left the steady state"
         );
     }
+    let noise = KalmanNoise {
+        velocity_noise: SVector::repeat(VELOCITY_NOISE),
+        disturbance_rate: SVector::repeat(disturbance_rate(DisturbanceModel::RandomWalk)),
+        model: DisturbanceModel::RandomWalk,
+    };
+    let reference = arm.reference_configuration();
+    let mut obs = TrackingKalmanObserver::tracking_kalman(arm.clone(), noise, reference, H)
+        .unwrap_or_else(|e| panic!("kalman per configuration: {e}"));
+    let mut k = 0usize;
+    group.bench_function(
+        BenchmarkId::new("observer_step", "kalman_per_configuration"),
+        |b| {
+            b.iter(|| {
+                let (th, w, u) = data[k];
+                k = (k + 1) % SAMPLES;
+                black_box(obs.step(black_box(th), black_box(w), black_box(u)))
+            })
+        },
+    );
+    assert_eq!(
+        obs.health().rejected,
+        0,
+        "kalman per configuration: a sample was rejected"
+    );
     group.finish();
 }
 
