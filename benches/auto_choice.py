@@ -49,22 +49,14 @@ def families(log: co.Log, sigma: np.ndarray) -> dict[str, list[tuple[str, ndo.Ob
     out: dict[str, list[tuple[str, ndo.Observer]]] = {}
     for name, make in co.observers(log).items():
         out[name] = [(f"c={c:g}", make(c)) for c in co.GAINS]
-    out["kalman-per-configuration"] = [
-        (
-            f"σ_w={s:.3g}",
-            ndo.Observer(
-                log.arm,
-                dt=co.DT,
-                observer="kalman",
-                velocity_noise=sigma,
-                disturbance_rate=s,
-                per_configuration=True,
-            ),
-        )
-        for s in KALMAN_RATES
-    ]
-    for model in ("random_walk", "integrated_random_walk"):
-        out[f"kalman-{model}"] = [
+    # The Kalman filters: name and the keyword that sets them apart.
+    variants = {
+        "kalman-per-configuration": {"per_configuration": True},
+        "kalman-random_walk": {"disturbance": "random_walk"},
+        "kalman-integrated_random_walk": {"disturbance": "integrated_random_walk"},
+    }
+    for name, variant in variants.items():
+        out[name] = [
             (
                 f"σ_w={s:.3g}",
                 ndo.Observer(
@@ -73,7 +65,7 @@ def families(log: co.Log, sigma: np.ndarray) -> dict[str, list[tuple[str, ndo.Ob
                     observer="kalman",
                     velocity_noise=sigma,
                     disturbance_rate=s,
-                    disturbance=model,
+                    **variant,
                 ),
             )
             for s in KALMAN_RATES

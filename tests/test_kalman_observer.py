@@ -39,6 +39,14 @@ def swing(model, periods):
     return theta, dtheta, u
 
 
+def reference_run(ref, theta, dtheta, u, periods):
+    """The reference filter stepped over the log as Observer.run steps ndo's."""
+    rows = range(len(theta))
+    return np.array(
+        [ref.step(theta[k], dtheta[k], u[k - 1] if k else np.zeros(7), periods[k]) for k in rows]
+    )
+
+
 @pytest.mark.parametrize("disturbance", ["random_walk", "integrated_random_walk"])
 @pytest.mark.parametrize("irregular", [False, True])
 def test_the_filter_matches_pinocchio_and_scipy_on_the_coupled_system(disturbance, irregular):
@@ -61,12 +69,7 @@ def test_the_filter_matches_pinocchio_and_scipy_on_the_coupled_system(disturbanc
     ref = PinocchioKalman(
         model, sigma_v, sigma_w, 1e-3, disturbance != "random_walk", obs.reference
     )
-    theirs = np.array(
-        [
-            ref.step(theta[k], dtheta[k], u[k - 1] if k else np.zeros(7), periods[k])
-            for k in range(n)
-        ]
-    )
+    theirs = reference_run(ref, theta, dtheta, u, periods)
     gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
     # Measured: 4e-14 to 1.1e-12 (the integrated random walk's h⁵ = 1e-15 next to
     # 1 costs SciPy's Schur-based Riccati solution some digits).
@@ -220,12 +223,7 @@ def test_the_filter_per_configuration_matches_the_time_varying_one_on_pinocchio(
     ref = PinocchioKalman(
         model, sigma_v, sigma_w, 1e-3, False, obs.reference, per_configuration=True
     )
-    theirs = np.array(
-        [
-            ref.step(theta[k], dtheta[k], u[k - 1] if k else np.zeros(7), periods[k])
-            for k in range(n)
-        ]
-    )
+    theirs = reference_run(ref, theta, dtheta, u, periods)
     gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
     assert gap <= 1e-10, gap
     # It pickles with its covariance and continues bit for bit.

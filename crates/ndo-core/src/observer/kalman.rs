@@ -73,9 +73,73 @@ pub struct KalmanNoise<T: Scalar, const N: usize> {
 /// the trapezoid.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct KalmanSample<T: Scalar, const N: usize> {
-    theta: SVector<T, N>,
-    dtheta: SVector<T, N>,
-    drift: SVector<T, N>,
+    pub(crate) theta: SVector<T, N>,
+    pub(crate) dtheta: SVector<T, N>,
+    pub(crate) drift: SVector<T, N>,
+}
+
+impl<T: Scalar, const N: usize> KalmanSample<T, N> {
+    /// The sample (θ, θ̇) on `arm`, and its momentum P = M(q) θ̇.
+    ///
+    /// # Errors
+    /// [`Error::Overflow`] for a P or β beyond the arithmetic's range.
+    #[inline(always)]
+    pub(crate) fn of<A: Arm<T, N>>(
+        arm: &A,
+        theta: SVector<T, N>,
+        dtheta: SVector<T, N>,
+    ) -> Result<(Self, SVector<T, N>), Error> {
+        let (momentum, drift) = arm.momentum_and_drift(&theta, &dtheta);
+        check_ceiling("P", &momentum)?;
+        check_ceiling("beta", &drift)?;
+        Ok((
+            Self {
+                theta,
+                dtheta,
+                drift,
+            },
+            momentum,
+        ))
+    }
+
+    /// A checkpoint's last sample, checked as a step would check it.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteInput`] or [`Error::Overflow`] for a value a step
+    /// would have rejected.
+    pub(crate) fn restored<A: Arm<T, N>>(
+        arm: &A,
+        last: Option<(SVector<T, N>, SVector<T, N>)>,
+    ) -> Result<Option<Self>, Error> {
+        let Some((theta, dtheta)) = last else {
+            return Ok(None);
+        };
+        check_input("theta", &theta)?;
+        check_input("dtheta", &dtheta)?;
+        Ok(Some(Self::of(arm, theta, dtheta)?.0))
+    }
+}
+
+/// Refuses a checkpoint's covariance block `index` unless it is finite and,
+/// for a diagonal block, symmetric with a non-negative diagonal.
+pub(crate) fn check_covariance<T: Scalar, const R: usize>(
+    index: usize,
+    block: &SMatrix<T, R, R>,
+    diagonal: bool,
+) -> Result<(), Error> {
+    let finite = block.iter().all(|x| x.is_finite());
+    let symmetric = (block - block.transpose()).abs().max() <= T::of(1e-12) * block.abs().max();
+    let non_negative = (0..R).all(|i| block[(i, i)] >= T::zero());
+    if finite && (!diagonal || (symmetric && non_negative)) {
+        Ok(())
+    } else {
+        Err(Error::InvalidParameter {
+            name: "covariance",
+            index: Some(index),
+            value: block[(0, 0)].to_f64(),
+            requirement: "must be the blocks of a finite symmetric covariance",
+        })
+    }
 }
 
 /// What the filter carries between samples: its estimates of d, of the
@@ -432,14 +496,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for Kalman<T, A, N> {
         sample: &Sample<T, N>,
         h: T,
     ) -> Result<Update<KalmanState<T, N>, T>, Error> {
-        let (momentum, drift) = self.arm.momentum_and_drift(&sample.theta, &sample.dtheta);
-        check_ceiling("P", &momentum)?;
-        check_ceiling("beta", &drift)?;
-        let now = KalmanSample {
-            theta: sample.theta,
-            dtheta: sample.dtheta,
-            drift,
-        };
+        let (now, momentum) = KalmanSample::of(&self.arm, sample.theta, sample.dtheta)?;
+        let drift = now.drift;
         let mut next = match state.last {
             None => self.first(state, momentum),
             Some(last) => {
@@ -529,35 +587,10 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, Kalman<T, A, N>, N> {
         check_input("rate", &rate)?;
         if let Some(c) = &covariance {
             for (i, p) in c.iter().enumerate() {
-                let symmetric = (p - p.transpose()).abs().max() <= T::of(1e-12) * p.abs().max();
-                // A covariance: finite, symmetric, with a non-negative diagonal.
-                if !(p.iter().all(|x| x.is_finite())
-                    && symmetric
-                    && (0..3).all(|j| p[(j, j)] >= T::zero()))
-                {
-                    return Err(Error::InvalidParameter {
-                        name: "covariance",
-                        index: Some(i),
-                        value: p[(0, 0)].to_f64(),
-                        requirement: "must be a finite symmetric covariance",
-                    });
-                }
+                check_covariance(i, p, true)?;
             }
         }
-        let last = match last {
-            None => None,
-            Some((theta, dtheta)) => {
-                check_input("theta", &theta)?;
-                check_input("dtheta", &dtheta)?;
-                let (_, drift) = self.arm().momentum_and_drift(&theta, &dtheta);
-                check_ceiling("beta", &drift)?;
-                Some(KalmanSample {
-                    theta,
-                    dtheta,
-                    drift,
-                })
-            }
-        };
+        let last = KalmanSample::restored(self.arm(), last)?;
         if let Some(u) = &input {
             check_input("input", u)?;
         }

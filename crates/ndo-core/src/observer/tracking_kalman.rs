@@ -8,18 +8,10 @@ use crate::error::{Error, check_ceiling, check_input};
 use crate::model::Arm;
 use crate::numerics::cholesky::{cholesky_or_failing_pivot, inverse_from_cholesky};
 use crate::observer::design::held_sample_state;
+use crate::observer::kalman::{KalmanSample, check_covariance};
 use crate::observer::{
     Design, DisturbanceModel, Kalman, KalmanNoise, Observer, ObserverState, Sample, Update,
 };
-
-/// What the tracking filter keeps of a sample: θ and θ̇ (for checkpoints)
-/// and the momentum drift β = g − Cᵀ q̇.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct TrackedSample<T: Scalar, const N: usize> {
-    theta: SVector<T, N>,
-    dtheta: SVector<T, N>,
-    drift: SVector<T, N>,
-}
 
 /// What the tracking filter carries between samples: d̂, P̂, the posterior
 /// covariance over (P, d) as its blocks Π_PP, Π_Pd and Π_dd, and the
@@ -29,7 +21,7 @@ pub struct TrackingKalmanState<T: Scalar, const N: usize> {
     estimate: SVector<T, N>,
     momentum: SVector<T, N>,
     covariance: [SMatrix<T, N, N>; 3],
-    last: Option<TrackedSample<T, N>>,
+    last: Option<KalmanSample<T, N>>,
 }
 
 impl<T: Scalar, const N: usize> TrackingKalmanState<T, N> {
@@ -70,7 +62,8 @@ held_sample_state!(TrackingKalmanState);
 pub struct TrackingKalman<T: Scalar, A: Arm<T, N>, const N: usize> {
     steady: Kalman<T, A, N>,
     velocity_variance: SVector<T, N>,
-    rate_variance: SVector<T, N>,
+    /// W = diag(σ_w²), the intensity of the disturbance's white noise.
+    intensity: SMatrix<T, N, N>,
     start: [SMatrix<T, N, N>; 3],
 }
 
@@ -100,9 +93,11 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> TrackingKalman<T, A, N> {
         let start = steady.steady_blocks();
         Ok(Self {
             velocity_variance: noise.velocity_noise.component_mul(&noise.velocity_noise),
-            rate_variance: noise
-                .disturbance_rate
-                .component_mul(&noise.disturbance_rate),
+            intensity: SMatrix::from_diagonal(
+                &noise
+                    .disturbance_rate
+                    .component_mul(&noise.disturbance_rate),
+            ),
             start,
             steady,
         })
@@ -154,14 +149,8 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for TrackingKalman<T,
         h: T,
     ) -> Result<Update<TrackingKalmanState<T, N>, T>, Error> {
         let arm = self.steady.arm();
-        let (momentum, drift) = arm.momentum_and_drift(&sample.theta, &sample.dtheta);
-        check_ceiling("P", &momentum)?;
-        check_ceiling("beta", &drift)?;
-        let now = TrackedSample {
-            theta: sample.theta,
-            dtheta: sample.dtheta,
-            drift,
-        };
+        let (now, momentum) = KalmanSample::of(arm, sample.theta, sample.dtheta)?;
+        let drift = now.drift;
         let lambda_h = self.steady.max_error_eigenvalue() * h;
         let Some(last) = state.last else {
             let next = TrackingKalmanState {
@@ -174,14 +163,18 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Design<T, N> for TrackingKalman<T,
                 lambda_h,
             });
         };
-        let w = SMatrix::<T, N, N>::from_diagonal(&self.rate_variance);
+        let w = &self.intensity;
         let [pp, pd, dd] = &state.covariance;
         let prior_pp = pp + (pd + pd.transpose()) * h + dd * (h * h) + w * (h * h * h / T::of(3.0));
         let prior_pd = pd + dd * h + w * (h * h * T::of(0.5));
         let prior_dd = dd + w * h;
         let inertia = arm.inertia(&sample.theta);
-        let measurement =
-            inertia * SMatrix::<T, N, N>::from_diagonal(&self.velocity_variance) * inertia;
+        // M diag(σ_v²) M, the diagonal applied as a column scaling.
+        let mut scaled = inertia;
+        for (mut column, &v) in scaled.column_iter_mut().zip(self.velocity_variance.iter()) {
+            column *= v;
+        }
+        let measurement = scaled * inertia;
         let innovation_covariance = prior_pp + measurement;
         let factor = cholesky_or_failing_pivot(&innovation_covariance, T::zero())
             .map_err(|_| Error::SingularInertia)?;
@@ -260,33 +253,10 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Observer<T, TrackingKalman<T, A, N
         check_input("estimate", &estimate)?;
         check_input("momentum", &momentum)?;
         for (b, block) in covariance.iter().enumerate() {
-            let finite = block.iter().all(|x| x.is_finite());
-            let diagonal = b == 1 || (0..N).all(|i| block[(i, i)] >= T::zero());
-            let symmetric = b == 1
-                || (block - block.transpose()).abs().max() <= T::of(1e-12) * block.abs().max();
-            if !(finite && diagonal && symmetric) {
-                return Err(Error::InvalidParameter {
-                    name: "covariance",
-                    index: Some(b),
-                    value: block[(0, 0)].to_f64(),
-                    requirement: "must be the blocks of a finite symmetric covariance",
-                });
-            }
+            // Π_Pd is the off-diagonal block: neither symmetric nor signed.
+            check_covariance(b, block, b != 1)?;
         }
-        let last = match last {
-            None => None,
-            Some((theta, dtheta)) => {
-                check_input("theta", &theta)?;
-                check_input("dtheta", &dtheta)?;
-                let (_, drift) = self.arm().momentum_and_drift(&theta, &dtheta);
-                check_ceiling("beta", &drift)?;
-                Some(TrackedSample {
-                    theta,
-                    dtheta,
-                    drift,
-                })
-            }
-        };
+        let last = KalmanSample::restored(self.arm(), last)?;
         if let Some(u) = &input {
             check_input("input", u)?;
         }
