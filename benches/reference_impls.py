@@ -343,3 +343,114 @@ class PinocchioKalman:
             self.x = prior_x + gain @ (p - prior_x[:n])
         self.last = beta
         return self.x[n : 2 * n].copy()
+
+
+class PinocchioPositionKalman:
+    """ndo's Kalman filter measuring θ and θ̇ (docs/theory.md §14), written on the
+    whole 3N- or 4N-state system with Pinocchio's M and n = C q̇ + g and SciPy:
+    state blocks (q, v, a, ȧ) with a the disturbance acceleration, Van Loan by
+    scipy.linalg.expm, the steady gain from scipy.linalg.solve_discrete_are, and the
+    acceleration c = M⁻¹ (u + d̂ − n) of the held input and estimate, linear over the
+    period, integrated by the exponential of the system augmented with c's value and
+    slope (a itself then restarts from M(q_k)⁻¹ d̂). The model's noise
+    on a is diag(M(q_ref)⁻¹ diag(σ_w²) M(q_ref)⁻¹); ndo's split into joints and its
+    closed forms are not used, so it checks them."""
+
+    def __init__(
+        self,
+        model,
+        velocity_noise,
+        position_noise,
+        disturbance_rate,
+        h,
+        integrated,
+        reference,
+    ):
+        import pinocchio as pin
+        import scipy.linalg as sl
+
+        self.pin, self.sl = pin, sl
+        self.model, self.data = model, model.createData()
+        self.inertia = full_crba(pin, model, self.data)
+        n = model.nv
+        self.n, self.m = n, 4 if integrated else 3
+        self.h = h
+        inv_ref = np.linalg.inv(self.inertia(np.asarray(reference, float)))
+        w = np.diag(np.broadcast_to(np.asarray(disturbance_rate, float), n) ** 2)
+        self.w = np.diag(np.diag(inv_ref @ w @ inv_ref))
+        sq = np.broadcast_to(np.asarray(position_noise, float), n)
+        sv = np.broadcast_to(np.asarray(velocity_noise, float), n)
+        self.r = np.diag(np.concatenate([sq**2, sv**2]))
+        big = n * self.m
+        self.f = np.zeros((big, big))
+        for j in range(self.m - 1):
+            self.f[j * n : (j + 1) * n, (j + 1) * n : (j + 2) * n] = np.eye(n)
+        self.hm = np.zeros((2 * n, big))
+        self.hm[:, : 2 * n] = np.eye(2 * n)
+        phi, q = self.discretize(h)
+        x = sl.solve_discrete_are(phi.T, self.hm.T, q, self.r)
+        gain = x @ self.hm.T @ np.linalg.inv(self.hm @ x @ self.hm.T + self.r)
+        self.steady_posterior = x - gain @ self.hm @ x
+        self.covariance = None
+        self.x = np.zeros(big)
+        self.last = None
+
+    def discretize(self, h):
+        """Φ and Q for a period h: Van Loan (1978) on [[−F, G W Gᵀ], [0, Fᵀ]] h."""
+        n, big = self.n, self.n * self.m
+        g = np.zeros((big, n))
+        g[(self.m - 1) * n :, :] = np.eye(n)
+        block = np.zeros((2 * big, 2 * big))
+        block[:big, :big] = -self.f
+        block[:big, big:] = g @ self.w @ g.T
+        block[big:, big:] = self.f.T
+        e = self.sl.expm(block * h)
+        phi = e[big:, big:].T
+        return phi, phi @ e[:big, big:]
+
+    def known(self, h, b0, b1):
+        """The state's response over h to b(s) = b0 + (b1 − b0) s / h entering v̇."""
+        n, big = self.n, self.n * self.m
+        aug = np.zeros((big + 2 * n, big + 2 * n))
+        aug[:big, :big] = self.f
+        aug[n : 2 * n, big : big + n] = np.eye(n)
+        aug[big : big + n, big + n :] = np.eye(n)
+        z0 = np.concatenate([np.zeros(big), b0, (b1 - b0) / h])
+        return (self.sl.expm(aug * h) @ z0)[:big]
+
+    def acceleration(self, q, dq, u):
+        m = self.inertia(q)
+        bias = self.pin.nonLinearEffects(self.model, self.data, q, dq)
+        return m, np.linalg.solve(m, u - bias)
+
+    def step(self, q, dq, u, h=None):
+        h = self.h if h is None else h
+        q, dq, u = np.asarray(q, float), np.asarray(dq, float), np.asarray(u, float)
+        n = self.n
+        big_m = self.inertia(q)
+        if self.last is None:
+            self.x[:n], self.x[n : 2 * n] = q, dq
+        else:
+            d_hat = self.last_inertia @ self.x[2 * n : 3 * n]
+            _, c0 = self.acceleration(*self.last, u + d_hat)
+            _, c1 = self.acceleration(q, dq, u + d_hat)
+            phi, qn = self.discretize(h)
+            held = self.x.copy()
+            held[2 * n : 3 * n] = 0.0
+            prior_x = phi @ held + self.known(h, c0, c1)
+            prior_x[2 * n : 3 * n] = np.linalg.solve(big_m, d_hat)
+            if self.m == 4:
+                prior_x[2 * n : 3 * n] += h * self.x[3 * n :]
+            start = self.steady_posterior if self.covariance is None else self.covariance
+            prior = phi @ start @ phi.T + qn
+            gain = prior @ self.hm.T @ np.linalg.inv(self.hm @ prior @ self.hm.T + self.r)
+            if h != self.h or self.covariance is not None:
+                self.covariance = prior - gain @ self.hm @ prior
+                if (
+                    np.abs(self.covariance - self.steady_posterior).max()
+                    <= 1e-9 * np.abs(self.steady_posterior).max()
+                ):
+                    self.covariance = None
+            self.x = prior_x + gain @ (np.concatenate([q, dq]) - prior_x[: 2 * n])
+        self.last, self.last_inertia = (q, dq), big_m
+        return big_m @ self.x[2 * n : 3 * n]

@@ -410,6 +410,12 @@ class Observer:
     configuration instead and carries the full covariance (the time-varying
     filter; random walk only; more accurate where the inertia varies).
 
+    With position_noise (σ_q, RMS on θ, rad; one value or one per joint) the
+    Kalman filter measures θ as well as θ̇, on the velocity dynamics: far
+    more accurate where θ is clean and θ̇ noisy (encoders, θ̇ from
+    differences), at the cost of Chen's step. Its disturbance rate is taken
+    to accelerations at reference; it does not take per_configuration.
+
     method is the discretization: "foh" (exact with a first-order hold, the
     default, stable for every dt), "zoh" (exact with everything held: stable
     but biased by about (dt/2) Y θ̈), "rk4" and "euler" (explicit; refused
@@ -450,6 +456,7 @@ class Observer:
         disturbance: Literal["random_walk", "integrated_random_walk"] | None = None,
         reference: Sequence[float] | None = None,
         per_configuration: bool = False,
+        position_noise: float | Sequence[float] | None = None,
     ) -> Self: ...
     @staticmethod
     def auto(
@@ -497,6 +504,10 @@ class Observer:
     def per_configuration(self) -> bool | None:
         """Whether the Kalman filter takes its measurement noise at every
         sample's configuration; None for the others."""
+    @property
+    def position_noise(self) -> tuple[float, ...] | None:
+        """σ_q per joint, rad, when the Kalman filter measures θ too; None
+        otherwise."""
     def __copy__(self) -> Observer: ...
     def __deepcopy__(self, memo: object, /) -> Observer: ...
     def __reduce__(self) -> tuple[object, ...]: ...

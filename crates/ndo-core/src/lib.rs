@@ -71,9 +71,10 @@ pub use observer::{
     BasicObserver, Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, Design,
     DesignState, DisturbanceModel, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, Kalman,
     KalmanNoise, KalmanObserver, KalmanSample, KalmanState, LogRow, Method, Momentum,
-    MomentumObserver, MomentumSample, MomentumState, Observer, ObserverState, PAPER_GAIN, RowError,
-    Sample, StabilityLimit, TrackingKalman, TrackingKalmanObserver, TrackingKalmanState,
-    UnknownMethod, Update, stability_limit,
+    MomentumObserver, MomentumSample, MomentumState, Observer, ObserverState, PAPER_GAIN,
+    PositionKalman, PositionKalmanObserver, PositionKalmanState, PositionSample, RowError, Sample,
+    StabilityLimit, TrackingKalman, TrackingKalmanObserver, TrackingKalmanState, UnknownMethod,
+    Update, stability_limit,
 };
 pub use scalar::Scalar;
 pub use two_link::{

@@ -1,28 +1,30 @@
 //! One Python class over every supported arm and joint count.
 //!
 //! The core is generic in the arm type and the number of joints N, fixed at
-//! compile time; Python has one `Observer` class. [`AnyArm`] and
-//! [`AnyObserver`] hold one variant per supported (arm, N): the paper's
-//! two-link arm and serial chains of 1 to [`MAX_JOINTS`] joints, and for
-//! observers one per design (Chen's, the momentum observer, the Kalman
-//! filter) on each.
-//! `with_observer!` / `with_arm!`
-//! run the same code on whichever variant a value holds, with N as a
-//! constant, so that every method is written once. The list of joint counts
-//! is written once too, in the `dispatch!` invocation below.
+//! compile time; Python has one `Observer` class. [`AnyArm`] holds one
+//! variant per supported (arm, N): the paper's two-link arm and serial chains
+//! of 1 to [`MAX_JOINTS`] joints. [`AnyObserver`] holds one variant per
+//! design (Chen's observer, the momentum observer, the Kalman filter with a
+//! fixed gain, per configuration, and measuring θ), each an [`OnArm`] over
+//! the same arms. `with_observer!` / `with_arm!` run the same code on
+//! whichever variant a value holds, with N as a constant, so that every
+//! method is written once. The list of joint counts is written once too, in
+//! the `dispatch!` invocation below, and the list of designs in
+//! [`AnyObserver`].
 
 use ndo_core::{
-    ChenObserver, KalmanObserver, MomentumObserver, SerialArm, TrackingKalmanObserver, TwoLinkArm,
+    ChenObserver, Design, KalmanObserver, MomentumObserver, Observer, PositionKalmanObserver,
+    SerialArm, TrackingKalmanObserver, TwoLinkArm,
 };
 
 use crate::errors::{NdoResult, parameter};
 use crate::observer::{ChenSettings, GainSpec, KalmanSettings, ObserverSettings};
 
-/// Generates the enums, their dispatch macros and the constructors from one
+/// Generates the enums, their dispatch macros and the conversions from one
 /// list of (variant, joint count). `$d` is a literal `$`, passed in so that
 /// the generated macros can have metavariables of their own.
 macro_rules! dispatch {
-    ($d:tt; $($variant:ident / $momentum:ident / $kalman:ident / $tracking:ident = $n:literal),+ $(,)?) => {
+    ($d:tt; $($variant:ident = $n:literal),+ $(,)?) => {
         /// The most joints a Python arm may have.
         pub const MAX_JOINTS: usize = { let mut m = 0; $(if $n > m { m = $n; })+ m };
 
@@ -40,36 +42,80 @@ macro_rules! dispatch {
             )+
         }
 
-        /// Chen's observer, the momentum observer or the Kalman filter on any
-        /// [`AnyArm`].
+        /// One design on whichever arm: the type parameters are that design
+        /// on each arm of [`AnyArm`], in its order.
         #[allow(clippy::large_enum_variant)]
         #[derive(Debug, Clone)]
-        pub enum AnyObserver {
-            /// Chen's, on the two-link arm.
-            TwoLink(ChenObserver<f64, TwoLinkArm<f64>, 2>),
+        pub enum OnArm<TwoLink, $($variant),+> {
+            /// On the two-link arm.
+            TwoLink(TwoLink),
             $(
-                #[doc = concat!("Chen's, on a serial chain of ", stringify!($n), " joints.")]
-                $variant(ChenObserver<f64, SerialArm<f64, $n>, $n>),
-            )+
-            /// The momentum observer, on the two-link arm.
-            MomentumTwoLink(MomentumObserver<f64, TwoLinkArm<f64>, 2>),
-            $(
-                #[doc = concat!("The momentum observer, on a serial chain of ", stringify!($n), " joints.")]
-                $momentum(MomentumObserver<f64, SerialArm<f64, $n>, $n>),
-            )+
-            /// The Kalman filter, on the two-link arm.
-            KalmanTwoLink(KalmanObserver<f64, TwoLinkArm<f64>, 2>),
-            $(
-                #[doc = concat!("The Kalman filter, on a serial chain of ", stringify!($n), " joints.")]
-                $kalman(KalmanObserver<f64, SerialArm<f64, $n>, $n>),
-            )+
-            /// The Kalman filter per configuration, on the two-link arm.
-            TrackingTwoLink(TrackingKalmanObserver<f64, TwoLinkArm<f64>, 2>),
-            $(
-                #[doc = concat!("The Kalman filter per configuration, on a serial chain of ", stringify!($n), " joints.")]
-                $tracking(TrackingKalmanObserver<f64, SerialArm<f64, $n>, $n>),
+                #[doc = concat!("On a serial chain of ", stringify!($n), " joints.")]
+                $variant($variant),
             )+
         }
+
+        /// `on_every_arm!(Observer)`: the [`OnArm`] of the design whose
+        /// guarded observer type is `Observer<f64, Arm, N>`.
+        macro_rules! on_every_arm {
+            ($d observer:ident) => {
+                $crate::dispatch::OnArm<
+                    $d observer<f64, TwoLinkArm<f64>, 2>,
+                    $($d observer<f64, SerialArm<f64, $n>, $n>),+
+                >
+            };
+        }
+
+        /// `wrap_every_arm!(Design, Observer)`: `From` each arm's observer
+        /// of that design into [`AnyObserver::Design`].
+        macro_rules! wrap_every_arm {
+            ($d design:ident, $d observer:ident) => {
+                impl From<$d observer<f64, TwoLinkArm<f64>, 2>> for AnyObserver {
+                    fn from(o: $d observer<f64, TwoLinkArm<f64>, 2>) -> Self {
+                        AnyObserver::$d design(OnArm::TwoLink(o))
+                    }
+                }
+                $(
+                    impl From<$d observer<f64, SerialArm<f64, $n>, $n>> for AnyObserver {
+                        fn from(o: $d observer<f64, SerialArm<f64, $n>, $n>) -> Self {
+                            AnyObserver::$d design(OnArm::$variant(o))
+                        }
+                    }
+                )+
+            };
+        }
+
+        impl From<TwoLinkArm<f64>> for AnyArm {
+            fn from(a: TwoLinkArm<f64>) -> Self {
+                AnyArm::TwoLink(a)
+            }
+        }
+
+        impl ArmVariant for TwoLinkArm<f64> {
+            fn take(arm: AnyArm) -> Result<Self, AnyArm> {
+                match arm {
+                    AnyArm::TwoLink(a) => Ok(a),
+                    other => Err(other),
+                }
+            }
+        }
+
+        $(
+            impl From<SerialArm<f64, $n>> for AnyArm {
+                fn from(a: SerialArm<f64, $n>) -> Self {
+                    AnyArm::$variant(a)
+                }
+            }
+
+            impl ArmVariant for SerialArm<f64, $n> {
+                fn take(arm: AnyArm) -> Result<Self, AnyArm> {
+                    match arm {
+                        AnyArm::$variant(a) => Ok(a),
+                        other => Err(other),
+                    }
+                }
+            }
+        )+
 
         /// `with_arm!(value, a, N => body)`: `body` with `a` bound to the arm
         /// inside `value` (an [`AnyArm`], by value or reference) and `N` its
@@ -131,108 +177,19 @@ macro_rules! dispatch {
         }
         pub(crate) use with_joints;
 
-        /// `with_same_arm!(arm, observer, a, o => body, otherwise)`: `body`
-        /// with `a` and `o` bound to the arm and the observer when both hold
-        /// the same variant (the same arm type and joint count), so that the
-        /// body runs on concrete types; `otherwise` for any other pair.
-        macro_rules! with_same_arm {
-            ($d arm:expr, $d observer:expr, $d a:ident, $d o:ident => $d body:expr, $d otherwise:expr) => {
-                match ($d arm, $d observer) {
-                    (
-                        $crate::dispatch::AnyArm::TwoLink($d a),
-                        $crate::dispatch::AnyObserver::TwoLink($d o),
-                    ) => $d body,
-                    $(
-                        (
-                            $crate::dispatch::AnyArm::$variant($d a),
-                            $crate::dispatch::AnyObserver::$variant($d o),
-                        ) => $d body,
-                    )+
-                    (
-                        $crate::dispatch::AnyArm::TwoLink($d a),
-                        $crate::dispatch::AnyObserver::MomentumTwoLink($d o),
-                    ) => $d body,
-                    $(
-                        (
-                            $crate::dispatch::AnyArm::$variant($d a),
-                            $crate::dispatch::AnyObserver::$momentum($d o),
-                        ) => $d body,
-                    )+
-                    (
-                        $crate::dispatch::AnyArm::TwoLink($d a),
-                        $crate::dispatch::AnyObserver::KalmanTwoLink($d o),
-                    ) => $d body,
-                    $(
-                        (
-                            $crate::dispatch::AnyArm::$variant($d a),
-                            $crate::dispatch::AnyObserver::$kalman($d o),
-                        ) => $d body,
-                    )+
-                    (
-                        $crate::dispatch::AnyArm::TwoLink($d a),
-                        $crate::dispatch::AnyObserver::TrackingTwoLink($d o),
-                    ) => $d body,
-                    $(
-                        (
-                            $crate::dispatch::AnyArm::$variant($d a),
-                            $crate::dispatch::AnyObserver::$tracking($d o),
-                        ) => $d body,
-                    )+
-                    ($d a, $d o) => $d otherwise(($d a, $d o)),
-                }
-            };
-        }
-        pub(crate) use with_same_arm;
-
-        /// `with_observer!(value, o, N => body)`: `body` with `o` bound to
-        /// the observer inside `value` (an [`AnyObserver`], by value or
-        /// reference) and `N` its joint count.
-        macro_rules! with_observer {
+        /// `with_on_arm!(value, o, N => body)`: `body` with `o` bound to the
+        /// observer inside `value` (an [`OnArm`], by value or reference) and
+        /// `N` its joint count.
+        macro_rules! with_on_arm {
             ($d value:expr, $d o:ident, $d n:ident => $d body:expr) => {
                 match $d value {
-                    $crate::dispatch::AnyObserver::TwoLink($d o) => {
+                    $crate::dispatch::OnArm::TwoLink($d o) => {
                         #[allow(dead_code)]
                         const $d n: usize = 2;
                         $d body
                     }
                     $(
-                        $crate::dispatch::AnyObserver::$variant($d o) => {
-                            #[allow(dead_code)]
-                            const $d n: usize = $n;
-                            $d body
-                        }
-                    )+
-                    $crate::dispatch::AnyObserver::MomentumTwoLink($d o) => {
-                        #[allow(dead_code)]
-                        const $d n: usize = 2;
-                        $d body
-                    }
-                    $(
-                        $crate::dispatch::AnyObserver::$momentum($d o) => {
-                            #[allow(dead_code)]
-                            const $d n: usize = $n;
-                            $d body
-                        }
-                    )+
-                    $crate::dispatch::AnyObserver::KalmanTwoLink($d o) => {
-                        #[allow(dead_code)]
-                        const $d n: usize = 2;
-                        $d body
-                    }
-                    $(
-                        $crate::dispatch::AnyObserver::$kalman($d o) => {
-                            #[allow(dead_code)]
-                            const $d n: usize = $n;
-                            $d body
-                        }
-                    )+
-                    $crate::dispatch::AnyObserver::TrackingTwoLink($d o) => {
-                        #[allow(dead_code)]
-                        const $d n: usize = 2;
-                        $d body
-                    }
-                    $(
-                        $crate::dispatch::AnyObserver::$tracking($d o) => {
+                        $crate::dispatch::OnArm::$variant($d o) => {
                             #[allow(dead_code)]
                             const $d n: usize = $n;
                             $d body
@@ -241,131 +198,7 @@ macro_rules! dispatch {
                 }
             };
         }
-        pub(crate) use with_observer;
-
-        /// `with_chen!(value, o, N => body, otherwise)`: as `with_observer!`
-        /// for Chen's observer; `otherwise` for any other design.
-        macro_rules! with_chen {
-            ($d value:expr, $d o:ident, $d n:ident => $d body:expr, $d otherwise:expr) => {
-                match $d value {
-                    $crate::dispatch::AnyObserver::TwoLink($d o) => {
-                        #[allow(dead_code)]
-                        const $d n: usize = 2;
-                        $d body
-                    }
-                    $(
-                        $crate::dispatch::AnyObserver::$variant($d o) => {
-                            #[allow(dead_code)]
-                            const $d n: usize = $n;
-                            $d body
-                        }
-                    )+
-                    _ => $d otherwise,
-                }
-            };
-        }
-        pub(crate) use with_chen;
-
-        /// `with_kalman!(value, o, N => body, otherwise)`: as `with_observer!`
-        /// for the Kalman filter; `otherwise` for any other design.
-        macro_rules! with_kalman {
-            ($d value:expr, $d o:ident, $d n:ident => $d body:expr, $d otherwise:expr) => {
-                match $d value {
-                    $crate::dispatch::AnyObserver::KalmanTwoLink($d o) => {
-                        #[allow(dead_code)]
-                        const $d n: usize = 2;
-                        $d body
-                    }
-                    $(
-                        $crate::dispatch::AnyObserver::$kalman($d o) => {
-                            #[allow(dead_code)]
-                            const $d n: usize = $n;
-                            $d body
-                        }
-                    )+
-                    _ => $d otherwise,
-                }
-            };
-        }
-        pub(crate) use with_kalman;
-
-        /// `with_tracking!(value, o, N => body, otherwise)`: as `with_observer!`
-        /// for the Kalman filter per configuration; `otherwise` for any other.
-        macro_rules! with_tracking {
-            ($d value:expr, $d o:ident, $d n:ident => $d body:expr, $d otherwise:expr) => {
-                match $d value {
-                    $crate::dispatch::AnyObserver::TrackingTwoLink($d o) => {
-                        #[allow(dead_code)]
-                        const $d n: usize = 2;
-                        $d body
-                    }
-                    $(
-                        $crate::dispatch::AnyObserver::$tracking($d o) => {
-                            #[allow(dead_code)]
-                            const $d n: usize = $n;
-                            $d body
-                        }
-                    )+
-                    _ => $d otherwise,
-                }
-            };
-        }
-        pub(crate) use with_tracking;
-
-        impl AnyObserver {
-            /// The arm, as Python sees it.
-            pub fn arm(&self) -> AnyArm {
-                match self {
-                    AnyObserver::TwoLink(o) => AnyArm::TwoLink(*o.arm()),
-                    $(AnyObserver::$variant(o) => AnyArm::$variant(o.arm().clone()),)+
-                    AnyObserver::MomentumTwoLink(o) => AnyArm::TwoLink(*o.arm()),
-                    $(AnyObserver::$momentum(o) => AnyArm::$variant(o.arm().clone()),)+
-                    AnyObserver::KalmanTwoLink(o) => AnyArm::TwoLink(*o.arm()),
-                    $(AnyObserver::$kalman(o) => AnyArm::$variant(o.arm().clone()),)+
-                    AnyObserver::TrackingTwoLink(o) => AnyArm::TwoLink(*o.arm()),
-                    $(AnyObserver::$tracking(o) => AnyArm::$variant(o.arm().clone()),)+
-                }
-            }
-
-            /// Chen's observer on `arm` with `settings`.
-            pub fn chen(arm: AnyArm, settings: &ChenSettings<'_, '_>) -> NdoResult<Self> {
-                Ok(match arm {
-                    AnyArm::TwoLink(a) => AnyObserver::TwoLink(settings.build(a, true)?),
-                    $(AnyArm::$variant(a) => AnyObserver::$variant(settings.build(a, false)?),)+
-                })
-            }
-
-            /// The momentum observer on `arm` at rate `c` with `settings`.
-            pub fn momentum(arm: AnyArm, c: &GainSpec, settings: &ObserverSettings<'_, '_>) -> NdoResult<Self> {
-                Ok(match arm {
-                    AnyArm::TwoLink(a) => AnyObserver::MomentumTwoLink(settings.momentum(a, c)?),
-                    $(AnyArm::$variant(a) => AnyObserver::$momentum(settings.momentum(a, c)?),)+
-                })
-            }
-
-            /// The Kalman filter on `arm` with `kalman` and `settings`.
-            pub fn kalman(
-                arm: AnyArm,
-                kalman: &KalmanSettings<'_, '_>,
-                settings: &ObserverSettings<'_, '_>,
-            ) -> NdoResult<Self> {
-                Ok(match (arm, kalman.per_configuration) {
-                    (AnyArm::TwoLink(a), false) => AnyObserver::KalmanTwoLink(settings.kalman(a, kalman)?),
-                    (AnyArm::TwoLink(a), true) => AnyObserver::TrackingTwoLink(settings.tracking_kalman(a, kalman)?),
-                    $(
-                        (AnyArm::$variant(a), false) => AnyObserver::$kalman(settings.kalman(a, kalman)?),
-                        (AnyArm::$variant(a), true) => AnyObserver::$tracking(settings.tracking_kalman(a, kalman)?),
-                    )+
-                })
-            }
-        }
-
-        /// Builds the serial chain of whatever length the parts have:
-        /// `build::<N>()` for the matching N.
-        pub trait SerialBuilder {
-            /// The chain for N joints.
-            fn build<const N: usize>(&self) -> NdoResult<SerialArm<f64, N>>;
-        }
+        pub(crate) use with_on_arm;
 
         impl AnyArm {
             /// A serial chain of `dof` joints from `parts`.
@@ -386,14 +219,122 @@ macro_rules! dispatch {
 }
 
 dispatch!($;
-    Serial1 / MomentumSerial1 / KalmanSerial1 / TrackingSerial1 = 1,
-    Serial2 / MomentumSerial2 / KalmanSerial2 / TrackingSerial2 = 2,
-    Serial3 / MomentumSerial3 / KalmanSerial3 / TrackingSerial3 = 3,
-    Serial4 / MomentumSerial4 / KalmanSerial4 / TrackingSerial4 = 4,
-    Serial5 / MomentumSerial5 / KalmanSerial5 / TrackingSerial5 = 5,
-    Serial6 / MomentumSerial6 / KalmanSerial6 / TrackingSerial6 = 6,
-    Serial7 / MomentumSerial7 / KalmanSerial7 / TrackingSerial7 = 7,
+    Serial1 = 1,
+    Serial2 = 2,
+    Serial3 = 3,
+    Serial4 = 4,
+    Serial5 = 5,
+    Serial6 = 6,
+    Serial7 = 7,
 );
+
+/// An arm type that one variant of [`AnyArm`] holds.
+// The Err of `take` hands the arm back by value, however large it is.
+#[allow(clippy::result_large_err)]
+pub trait ArmVariant: Sized {
+    /// The arm inside `arm` if it holds this type, else `arm` back.
+    fn take(arm: AnyArm) -> Result<Self, AnyArm>;
+}
+
+/// Every design on every arm.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+pub enum AnyObserver {
+    /// Chen's observer.
+    Chen(on_every_arm!(ChenObserver)),
+    /// The momentum observer.
+    Momentum(on_every_arm!(MomentumObserver)),
+    /// The Kalman filter with its fixed gain.
+    Kalman(on_every_arm!(KalmanObserver)),
+    /// The Kalman filter per configuration.
+    Tracking(on_every_arm!(TrackingKalmanObserver)),
+    /// The Kalman filter measuring θ as well as θ̇.
+    Position(on_every_arm!(PositionKalmanObserver)),
+}
+
+wrap_every_arm!(Chen, ChenObserver);
+wrap_every_arm!(Momentum, MomentumObserver);
+wrap_every_arm!(Kalman, KalmanObserver);
+wrap_every_arm!(Tracking, TrackingKalmanObserver);
+wrap_every_arm!(Position, PositionKalmanObserver);
+
+/// `with_observer!(value, o, N => body)`: `body` with `o` bound to the
+/// observer inside `value` (an [`AnyObserver`], by value or reference) and
+/// `N` its joint count.
+macro_rules! with_observer {
+    ($value:expr, $o:ident, $n:ident => $body:expr) => {
+        match $value {
+            $crate::dispatch::AnyObserver::Chen(x) => {
+                $crate::dispatch::with_on_arm!(x, $o, $n => $body)
+            }
+            $crate::dispatch::AnyObserver::Momentum(x) => {
+                $crate::dispatch::with_on_arm!(x, $o, $n => $body)
+            }
+            $crate::dispatch::AnyObserver::Kalman(x) => {
+                $crate::dispatch::with_on_arm!(x, $o, $n => $body)
+            }
+            $crate::dispatch::AnyObserver::Tracking(x) => {
+                $crate::dispatch::with_on_arm!(x, $o, $n => $body)
+            }
+            $crate::dispatch::AnyObserver::Position(x) => {
+                $crate::dispatch::with_on_arm!(x, $o, $n => $body)
+            }
+        }
+    };
+}
+pub(crate) use with_observer;
+
+/// `with_design!(value, Design, o, N => body, otherwise)`: as
+/// `with_observer!` for the one design `AnyObserver::Design`; `otherwise`
+/// for any other.
+macro_rules! with_design {
+    ($value:expr, $design:ident, $o:ident, $n:ident => $body:expr, $otherwise:expr) => {
+        match $value {
+            $crate::dispatch::AnyObserver::$design(x) => {
+                $crate::dispatch::with_on_arm!(x, $o, $n => $body)
+            }
+            #[allow(unreachable_patterns)]
+            _ => $otherwise,
+        }
+    };
+}
+pub(crate) use with_design;
+
+/// `with_same_arm!(arm, observer, a, o => body, otherwise)`: `body` with `a`
+/// and `o` the arm and the observer, both by value, when the arm is of the
+/// observer's arm type (the same variant of [`AnyArm`]), so that the body
+/// runs on concrete types; `otherwise((arm, observer))` for any other pair.
+macro_rules! with_same_arm {
+    ($arm:expr, $observer:expr, $a:ident, $o:ident => $body:expr, $otherwise:expr) => {{
+        let arm: $crate::dispatch::AnyArm = $arm;
+        $crate::dispatch::with_observer!($observer, $o, N => {
+            match $crate::dispatch::arm_like(arm, &$o) {
+                Ok($a) => $body,
+                Err(arm) => ($otherwise)((arm, $crate::dispatch::AnyObserver::from($o))),
+            }
+        })
+    }};
+}
+pub(crate) use with_same_arm;
+
+/// `arm` as the arm type of `observer`, or `arm` back if it holds another.
+#[allow(clippy::result_large_err)]
+pub fn arm_like<D: Design<f64, N>, const N: usize>(
+    arm: AnyArm,
+    _observer: &Observer<f64, D, N>,
+) -> Result<D::Arm, AnyArm>
+where
+    D::Arm: ArmVariant,
+{
+    ArmVariant::take(arm)
+}
+
+/// Builds the serial chain of whatever length the parts have:
+/// `build::<N>()` for the matching N.
+pub trait SerialBuilder {
+    /// The chain for N joints.
+    fn build<const N: usize>(&self) -> NdoResult<SerialArm<f64, N>>;
+}
 
 impl AnyArm {
     /// The number of joints.
@@ -408,25 +349,58 @@ impl AnyObserver {
         with_observer!(self, _o, N => N)
     }
 
+    /// The arm, as Python sees it.
+    // The two-link arm is Copy, a serial chain is not; one body serves both.
+    #[allow(clippy::clone_on_copy)]
+    pub fn arm(&self) -> AnyArm {
+        with_observer!(self, o, N => AnyArm::from(o.arm().clone()))
+    }
+
     /// Which observer it is: "chen", "momentum" or "kalman".
     pub fn kind(&self) -> &'static str {
-        with_chen!(
-            self,
-            _o,
-            N => "chen",
-            with_kalman!(
-                self,
-                _o,
-                N => "kalman",
-                with_tracking!(self, _o, N => "kalman", "momentum")
-            )
-        )
+        match self {
+            AnyObserver::Chen(_) => "chen",
+            AnyObserver::Momentum(_) => "momentum",
+            AnyObserver::Kalman(_) | AnyObserver::Tracking(_) | AnyObserver::Position(_) => {
+                "kalman"
+            }
+        }
     }
 
     /// How it is discretized: Chen's method ("foh", "zoh", "rk4", "euler"),
-    /// or "exact" for the momentum observer and the Kalman filter (their
+    /// or "exact" for the momentum observer and the Kalman filters (their
     /// only form).
     pub fn method_name(&self) -> &'static str {
-        with_chen!(self, o, N => o.method().name(), "exact")
+        with_design!(self, Chen, o, N => o.method().name(), "exact")
+    }
+
+    /// Chen's observer on `arm` with `settings`.
+    pub fn chen(arm: AnyArm, settings: &ChenSettings<'_, '_>) -> NdoResult<Self> {
+        let two_link = matches!(arm, AnyArm::TwoLink(_));
+        with_arm!(arm, a, N => Ok(settings.build(a, two_link)?.into()))
+    }
+
+    /// The momentum observer on `arm` at rate `c` with `settings`.
+    pub fn momentum(
+        arm: AnyArm,
+        c: &GainSpec,
+        settings: &ObserverSettings<'_, '_>,
+    ) -> NdoResult<Self> {
+        with_arm!(arm, a, N => Ok(settings.momentum(a, c)?.into()))
+    }
+
+    /// The Kalman filter on `arm` with `kalman` and `settings`: measuring θ
+    /// too when it has a position noise, else per configuration or with its
+    /// fixed gain.
+    pub fn kalman(
+        arm: AnyArm,
+        kalman: &KalmanSettings<'_, '_>,
+        settings: &ObserverSettings<'_, '_>,
+    ) -> NdoResult<Self> {
+        with_arm!(arm, a, N => Ok(match kalman.position_noise {
+            Some(q) => settings.position_kalman(a, kalman, q)?.into(),
+            None if kalman.per_configuration => settings.tracking_kalman(a, kalman)?.into(),
+            None => settings.kalman(a, kalman)?.into(),
+        }))
     }
 }

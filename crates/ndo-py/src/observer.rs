@@ -3,12 +3,12 @@
 
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
-use ndo_core::nalgebra::Matrix3;
+use ndo_core::nalgebra::{Matrix3, Matrix4};
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
     ChenObserver, DEFAULT_SAMPLE_TIME, DisturbanceModel, FaultPolicy, Gain, Guard, Health,
     KalmanNoise, KalmanObserver, LogRow, Method, MomentumObserver, PAPER_GAIN,
-    TrackingKalmanObserver,
+    PositionKalmanObserver, TrackingKalmanObserver,
 };
 use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -20,7 +20,7 @@ use crate::convert::{
     vector,
 };
 use crate::dispatch::AnyObserver;
-use crate::dispatch::{with_arm, with_chen, with_kalman, with_observer, with_tracking};
+use crate::dispatch::{with_arm, with_design, with_observer};
 use crate::errors::{NdoResult, in_use, input, parameter};
 use crate::health::PyHealth;
 
@@ -279,7 +279,7 @@ impl PyObserver {
         arm, c=None, dt=None, method=None, d0=None, *, observer="chen", gain=None,
         dtheta_max=None, u_max=None, dt_ratio_max=None, certified_dtheta2_max=None,
         saturation=None, on_fault="raise", velocity_noise=None, disturbance_rate=None,
-        disturbance=None, reference=None, per_configuration=false
+        disturbance=None, reference=None, per_configuration=false, position_noise=None
     ))]
     fn new(
         arm: &Bound<'_, PyAny>,
@@ -300,9 +300,11 @@ impl PyObserver {
         disturbance: Option<&str>,
         reference: Option<&Bound<'_, PyAny>>,
         per_configuration: bool,
+        position_noise: Option<&Bound<'_, PyAny>>,
     ) -> NdoResult<Self> {
         let kind = observer_kind(observer)?;
         let velocity_noise = velocity_noise.filter(|v| !v.is_none());
+        let position_noise = position_noise.filter(|v| !v.is_none());
         let disturbance_rate = disturbance_rate.filter(|v| !v.is_none());
         let reference = reference.filter(|v| !v.is_none());
         if kind != "kalman" {
@@ -312,6 +314,7 @@ impl PyObserver {
                 ("disturbance", disturbance.is_some()),
                 ("reference", reference.is_some()),
                 ("per_configuration", per_configuration),
+                ("position_noise", position_noise.is_some()),
             ];
             if let Some((name, _)) = given.iter().find(|(_, g)| *g) {
                 return Err(kalman_only(name, kind).into());
@@ -360,6 +363,16 @@ impl PyObserver {
             if let Some((name, _, why)) = refused.iter().find(|(_, g, _)| *g) {
                 return Err(not_kalman(name, why).into());
             }
+            if per_configuration && position_noise.is_some() {
+                return Err(parameter(
+                    "per_configuration",
+                    "per_configuration=True is the filter on the momentum, measuring dtheta \
+                     only; with position_noise the filter measures theta too, on the \
+                     velocity dynamics, with its gain at the reference configuration"
+                        .to_owned(),
+                )
+                .into());
+            }
             let settings = KalmanSettings {
                 velocity_noise: velocity_noise.ok_or_else(|| {
                     parameter(
@@ -380,6 +393,7 @@ impl PyObserver {
                 model: disturbance_model(disturbance.unwrap_or("random_walk"))?,
                 reference,
                 per_configuration,
+                position_noise,
             };
             let inner = AnyObserver::kalman(arm, &settings, &common)?;
             return Ok(Self::from_inner(inner, GainSpec::FromNoise, arm_object));
@@ -512,7 +526,7 @@ impl PyObserver {
         let inner = this.snapshot()?;
         let kwargs = PyDict::new(py);
         kwargs.set_item("observer", inner.kind())?;
-        let method = with_chen!(&inner, o, N => Some(o.method().name()), None);
+        let method = with_design!(&inner, Chen, o, N => Some(o.method().name()), None);
         let (args, pickled): (Bound<'py, PyTuple>, ObserverPickle) = with_observer!(&inner, o, N => {
             let g = o.guard();
             let list = |v: Option<SVector<f64, N>>| v.map(|v| v.as_slice().to_vec());
@@ -570,25 +584,9 @@ impl PyObserver {
             kwargs.set_item("disturbance", k.model.name())?;
             kwargs.set_item("reference", k.reference)?;
             kwargs.set_item("per_configuration", k.per_configuration)?;
+            kwargs.set_item("position_noise", k.position_noise)?;
         }
-        let flat = |m: &[f64]| m.to_vec();
-        let filter: Option<KalmanPickle> = with_kalman!(&inner, o, N => {
-            let state = o.state();
-            let f = state.design();
-            let covariance = f
-                .covariance()
-                .map(|c| c.iter().flat_map(|m| m.transpose().as_slice().to_vec()).collect());
-            Some((flat(f.momentum().as_slice()), flat(f.rate().as_slice()), covariance))
-        }, with_tracking!(&inner, o, N => {
-            let state = o.state();
-            let f = state.design();
-            let covariance = f
-                .covariance()
-                .iter()
-                .flat_map(|m| m.transpose().as_slice().to_vec())
-                .collect();
-            Some((flat(f.momentum().as_slice()), Vec::new(), Some(covariance)))
-        }, None));
+        let filter = with_observer!(&inner, o, N => o.filter_parts());
         let (e, last, h, u, _) = pickled;
         let pickled: ObserverPickle = (e, last, h, u, filter);
         let rebuild = py.import("ndo._ndo")?.getattr("_rebuild")?;
@@ -832,7 +830,7 @@ impl PyObserver {
                 "its gains come from velocity_noise and disturbance_rate",
             ));
         }
-        with_chen!(&*inner, o, N => Ok(matrix(py, o.gain().matrix())), Err(chen_only(
+        with_design!(&*inner, Chen, o, N => Ok(matrix(py, o.gain().matrix())), Err(chen_only(
             "gain",
             "its p is c M(q) θ̇, so L = c·I (see .c)",
         )))
@@ -884,6 +882,16 @@ impl PyObserver {
         Ok(self.lock()?.kalman_view().map(|k| k.per_configuration))
     }
 
+    /// The Kalman filter's joint-angle noise σ_q per joint, rad, when it
+    /// measures θ as well as θ̇ (None otherwise).
+    #[getter]
+    fn position_noise<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyTuple>>> {
+        match self.lock()?.kalman_view().and_then(|k| k.position_noise) {
+            Some(q) => Ok(Some(PyTuple::new(py, q)?)),
+            None => Ok(None),
+        }
+    }
+
     /// Which observer this is: "chen", "momentum" or "kalman".
     #[getter]
     fn observer(&self) -> PyResult<&'static str> {
@@ -913,7 +921,7 @@ impl PyObserver {
     /// and zoh and for the momentum observer, which are stable for every dt.
     #[getter]
     fn max_stable_dt(&self) -> PyResult<Option<f64>> {
-        Ok(with_chen!(&*self.lock()?, o, N => o.max_stable_sample_time(), None))
+        Ok(with_design!(&*self.lock()?, Chen, o, N => o.max_stable_sample_time(), None))
     }
 
     /// Largest |λ(L(θ))| over the arm's configurations, 1/s: the observer's
@@ -942,10 +950,10 @@ impl PyObserver {
                 let each: Vec<String> = v.iter().map(|x| py_repr(py, *x)).collect();
                 format!("({})", each.join(", "))
             };
-            let tracking = if k.per_configuration {
-                ", per_configuration=True"
-            } else {
-                ""
+            let tracking = match (&k.position_noise, k.per_configuration) {
+                (Some(q), _) => format!(", position_noise={}", tuple(q)),
+                (None, true) => ", per_configuration=True".to_owned(),
+                (None, false) => String::new(),
             };
             return Ok(format!(
                 "Observer(arm={arm}, dt={dt}, observer='kalman', velocity_noise={}, \
@@ -955,8 +963,9 @@ impl PyObserver {
                 py_repr(py, k.model.name()),
             ));
         }
-        Ok(with_chen!(
+        Ok(with_design!(
             &inner,
+            Chen,
             o,
             N => format!(
                 "Observer(arm={arm}, {gain}, dt={dt}, method={})",
@@ -1087,6 +1096,16 @@ pub struct KalmanSettings<'a, 'py> {
     /// The measurement noise at every sample's configuration (the
     /// time-varying filter) instead of at the reference.
     pub per_configuration: bool,
+    /// σ_q, rad: the filter then measures θ as well as θ̇.
+    pub position_noise: Option<&'a Bound<'py, PyAny>>,
+}
+
+/// A value or one per joint, as an N-vector, or InputError naming `name`.
+fn per_joint<const N: usize>(v: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, N>> {
+    match v.extract::<f64>() {
+        Ok(x) => Ok(SVector::repeat(x)),
+        Err(_) => vector::<N>(v, name),
+    }
 }
 
 impl KalmanSettings<'_, '_> {
@@ -1095,15 +1114,9 @@ impl KalmanSettings<'_, '_> {
         &self,
         arm: &A,
     ) -> NdoResult<(KalmanNoise<f64, N>, SVector<f64, N>)> {
-        let per_joint = |v: &Bound<'_, PyAny>, name: &str| -> PyResult<SVector<f64, N>> {
-            match v.extract::<f64>() {
-                Ok(x) => Ok(SVector::repeat(x)),
-                Err(_) => vector::<N>(v, name),
-            }
-        };
         let noise = KalmanNoise {
-            velocity_noise: per_joint(self.velocity_noise, "velocity_noise")?,
-            disturbance_rate: per_joint(self.disturbance_rate, "disturbance_rate")?,
+            velocity_noise: per_joint::<N>(self.velocity_noise, "velocity_noise")?,
+            disturbance_rate: per_joint::<N>(self.disturbance_rate, "disturbance_rate")?,
             model: self.model,
         };
         let reference = match self.reference {
@@ -1140,6 +1153,29 @@ impl ObserverSettings<'_, '_> {
             TrackingKalmanObserver::tracking_kalman(arm, noise, reference, self.dt)?
                 .with_initial_estimate(self.initial_estimate::<N>()?)?
                 .with_guard(guard)?,
+        )
+    }
+
+    /// The Kalman filter measuring θ too on `arm` with `kalman`.
+    pub fn position_kalman<A: ndo_core::Arm<f64, N>, const N: usize>(
+        &self,
+        arm: A,
+        kalman: &KalmanSettings<'_, '_>,
+        position_noise: &Bound<'_, PyAny>,
+    ) -> NdoResult<PositionKalmanObserver<f64, A, N>> {
+        let guard = self.guard::<N>(None)?;
+        let (noise, reference) = kalman.parts(&arm)?;
+        let position_noise = per_joint::<N>(position_noise, "position_noise")?;
+        Ok(
+            PositionKalmanObserver::position_kalman(
+                arm,
+                noise,
+                position_noise,
+                reference,
+                self.dt,
+            )?
+            .with_initial_estimate(self.initial_estimate::<N>()?)?
+            .with_guard(guard)?,
         )
     }
 }
@@ -1230,10 +1266,27 @@ fn blocks(values: &[f64], count: usize, side: usize) -> NdoResult<Vec<Vec<f64>>>
     Ok(values.chunks(side * side).map(<[f64]>::to_vec).collect())
 }
 
-/// Rebuilds an observer's state from pickled parts, each design from its own.
-trait FromParts<const N: usize>: Sized {
+/// What the binding reads and rebuilds of each design: its own pickled
+/// state, its Kalman settings, and its state from pickled parts.
+trait DesignParts<const N: usize>: Sized {
     type State;
+    /// The filter's own state as pickled (None for the observers without).
+    fn filter_parts(&self) -> Option<KalmanPickle> {
+        None
+    }
+    /// The Kalman filter's settings as Python sees them, if it is one.
+    fn kalman_view(&self) -> Option<KalmanView> {
+        None
+    }
     fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State>;
+}
+
+/// Row-major per joint: the covariance blocks as pickled.
+fn flat_blocks<const R: usize>(blocks: &[SMatrix<f64, R, R>]) -> Vec<f64> {
+    blocks
+        .iter()
+        .flat_map(|m| m.transpose().as_slice().to_vec())
+        .collect()
 }
 
 /// Refuses Kalman parts for a design that has none.
@@ -1260,7 +1313,7 @@ fn filter_of<const N: usize>(parts: &StateParts<N>) -> NdoResult<&KalmanPickle> 
     })
 }
 
-impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for ChenObserver<f64, A, N> {
+impl<A: ndo_core::Arm<f64, N>, const N: usize> DesignParts<N> for ChenObserver<f64, A, N> {
     type State = ndo_core::ObserverState<ndo_core::ChenState<f64, N>, f64, N>;
     fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
         no_filter(&parts)?;
@@ -1268,7 +1321,7 @@ impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for ChenObserver<f64
     }
 }
 
-impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for MomentumObserver<f64, A, N> {
+impl<A: ndo_core::Arm<f64, N>, const N: usize> DesignParts<N> for MomentumObserver<f64, A, N> {
     type State = ndo_core::ObserverState<ndo_core::MomentumState<f64, N>, f64, N>;
     fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
         no_filter(&parts)?;
@@ -1276,8 +1329,26 @@ impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for MomentumObserver
     }
 }
 
-impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for KalmanObserver<f64, A, N> {
+impl<A: ndo_core::Arm<f64, N>, const N: usize> DesignParts<N> for KalmanObserver<f64, A, N> {
     type State = ndo_core::ObserverState<ndo_core::KalmanState<f64, N>, f64, N>;
+    fn filter_parts(&self) -> Option<KalmanPickle> {
+        let state = self.state();
+        let f = state.design();
+        Some((
+            f.momentum().as_slice().to_vec(),
+            f.rate().as_slice().to_vec(),
+            f.covariance().map(|c| flat_blocks(c)),
+        ))
+    }
+    fn kalman_view(&self) -> Option<KalmanView> {
+        let k = self.design();
+        Some(view_of::<N>(
+            k.noise(),
+            k.reference().as_slice(),
+            false,
+            None,
+        ))
+    }
     fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
         let (momentum, rate, covariance) = filter_of(&parts)?;
         let covariance = match covariance {
@@ -1297,8 +1368,28 @@ impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for KalmanObserver<f
     }
 }
 
-impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for TrackingKalmanObserver<f64, A, N> {
+impl<A: ndo_core::Arm<f64, N>, const N: usize> DesignParts<N>
+    for TrackingKalmanObserver<f64, A, N>
+{
     type State = ndo_core::ObserverState<ndo_core::TrackingKalmanState<f64, N>, f64, N>;
+    fn filter_parts(&self) -> Option<KalmanPickle> {
+        let state = self.state();
+        let f = state.design();
+        Some((
+            f.momentum().as_slice().to_vec(),
+            Vec::new(),
+            Some(flat_blocks(f.covariance())),
+        ))
+    }
+    fn kalman_view(&self) -> Option<KalmanView> {
+        let k = self.design();
+        Some(view_of::<N>(
+            k.noise(),
+            k.reference().as_slice(),
+            true,
+            None,
+        ))
+    }
     fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
         let (momentum, _, covariance) = filter_of(&parts)?;
         let Some(c) = covariance else {
@@ -1320,6 +1411,66 @@ impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for TrackingKalmanOb
     }
 }
 
+/// The filter measuring θ pickles [θ̂, θ̇̂] (2N values) where the others put
+/// P̂, its jerk where they put ḋ̂, and 16 covariance values a joint.
+impl<A: ndo_core::Arm<f64, N>, const N: usize> DesignParts<N>
+    for PositionKalmanObserver<f64, A, N>
+{
+    type State = ndo_core::ObserverState<ndo_core::PositionKalmanState<f64, N>, f64, N>;
+    fn filter_parts(&self) -> Option<KalmanPickle> {
+        let state = self.state();
+        let f = state.design();
+        let mut both = f.position().as_slice().to_vec();
+        both.extend_from_slice(f.velocity().as_slice());
+        Some((
+            both,
+            f.jerk().as_slice().to_vec(),
+            f.covariance().map(|c| flat_blocks(c)),
+        ))
+    }
+    fn kalman_view(&self) -> Option<KalmanView> {
+        let k = self.design();
+        Some(view_of::<N>(
+            k.noise(),
+            k.reference().as_slice(),
+            false,
+            Some(k.position_noise().as_slice()),
+        ))
+    }
+    fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
+        let (both, jerk, covariance) = filter_of(&parts)?;
+        if both.len() != 2 * N {
+            return Err(input(
+                "position",
+                format!(
+                    "the pickled theta_hat and dtheta_hat have {} values; the filter has {}",
+                    both.len(),
+                    2 * N
+                ),
+            )
+            .into());
+        }
+        let covariance = match covariance {
+            None => None,
+            Some(c) => {
+                let b = blocks(c, N, 4)?;
+                Some(core::array::from_fn(|i| Matrix4::from_row_slice(&b[i])))
+            }
+        };
+        Ok(self.state_from_parts(
+            parts.estimate,
+            parts.last,
+            parts.input,
+            (
+                part::<N>("position", &both[..N])?,
+                part::<N>("velocity", &both[N..])?,
+                part::<N>("jerk", jerk)?,
+            ),
+            covariance,
+        )?)
+    }
+}
+
 /// What Python sees of either Kalman filter's settings.
 pub struct KalmanView {
     pub velocity_noise: Vec<f64>,
@@ -1327,18 +1478,14 @@ pub struct KalmanView {
     pub model: DisturbanceModel,
     pub reference: Vec<f64>,
     pub per_configuration: bool,
+    /// σ_q, rad, for the filter that measures θ too.
+    pub position_noise: Option<Vec<f64>>,
 }
 
 impl AnyObserver {
     /// The Kalman filter's settings, if it is one.
     pub fn kalman_view(&self) -> Option<KalmanView> {
-        with_kalman!(self, o, N => {
-            let k = o.design();
-            Some(view_of::<N>(k.noise(), k.reference().as_slice(), false))
-        }, with_tracking!(self, o, N => {
-            let k = o.design();
-            Some(view_of::<N>(k.noise(), k.reference().as_slice(), true))
-        }, None))
+        with_observer!(self, o, N => o.kalman_view())
     }
 }
 
@@ -1347,6 +1494,7 @@ fn view_of<const N: usize>(
     noise: &KalmanNoise<f64, N>,
     reference: &[f64],
     per_configuration: bool,
+    position_noise: Option<&[f64]>,
 ) -> KalmanView {
     KalmanView {
         velocity_noise: noise.velocity_noise.as_slice().to_vec(),
@@ -1354,6 +1502,7 @@ fn view_of<const N: usize>(
         model: noise.model,
         reference: reference.to_vec(),
         per_configuration,
+        position_noise: position_noise.map(<[f64]>::to_vec),
     }
 }
 

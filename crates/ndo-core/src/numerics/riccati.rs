@@ -1,7 +1,7 @@
-//! The steady-state Kalman filter's Riccati equation for one measured state,
-//! by the structure-preserving doubling algorithm.
+//! The steady-state Kalman filter's Riccati equation, by the
+//! structure-preserving doubling algorithm.
 
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, SMatrix};
 
 use crate::Scalar;
 
@@ -35,12 +35,30 @@ pub(crate) fn filter_riccati<T: Scalar>(
     q: &Matrix3<T>,
     r: T,
 ) -> Option<Matrix3<T>> {
-    let mut ak = a.transpose();
     let mut g = Matrix3::zeros();
     g[(0, 0)] = T::one() / r;
+    measured_riccati(a, q, &g)
+}
+
+/// The same for any number of states D and measurements: the solution of
+///
+/// ```text
+/// X = A X Aᵀ − A X Hᵀ (H X Hᵀ + R)⁻¹ H X Aᵀ + Q
+/// ```
+///
+/// given G = Hᵀ R⁻¹ H (for measured states with independent noises, the
+/// diagonal of 1/rᵢ on them and 0 elsewhere). The doubling starts from
+/// A₀ = Aᵀ, G₀ = G, H₀ = Q.
+pub(crate) fn measured_riccati<T: Scalar, const D: usize>(
+    a: &SMatrix<T, D, D>,
+    q: &SMatrix<T, D, D>,
+    g: &SMatrix<T, D, D>,
+) -> Option<SMatrix<T, D, D>> {
+    let mut ak = a.transpose();
+    let mut g = *g;
     let mut h = *q;
     for _ in 0..MAX_DOUBLINGS {
-        let w = (Matrix3::identity() + g * h).try_inverse()?;
+        let w = (SMatrix::<T, D, D>::identity() + g * h).try_inverse()?;
         let next_a = ak * w * ak;
         let next_g = g + ak * w * g * ak.transpose();
         let next_h = h + ak.transpose() * h * w * ak;

@@ -14,6 +14,7 @@ mod kalman;
 mod log;
 mod method;
 mod momentum;
+mod position_kalman;
 mod stability;
 mod tracking_kalman;
 
@@ -31,5 +32,8 @@ pub use kalman::{
 pub use log::{LogRow, RowError};
 pub use method::{Method, UnknownMethod};
 pub use momentum::{Momentum, MomentumObserver, MomentumSample, MomentumState};
+pub use position_kalman::{
+    PositionKalman, PositionKalmanObserver, PositionKalmanState, PositionSample,
+};
 pub use stability::{StabilityLimit, stability_limit};
 pub use tracking_kalman::{TrackingKalman, TrackingKalmanObserver, TrackingKalmanState};
