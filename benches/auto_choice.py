@@ -39,6 +39,8 @@ import compare_observers as co  # noqa: E402
 import ndo  # noqa: E402
 
 KALMAN_RATES = tuple(10.0 ** (k / 4) for k in range(-8, 13))
+#: The angle noises the filter measuring θ is tried at, rad (the logs' θ is exact).
+ANGLE_NOISES = (1e-9, 1e-8, 1e-7, 1e-6, 1e-5)
 TARGET = 1.10
 MD_PATH = "/tmp/auto_choice.md"
 JSON_PATH = "/tmp/auto_choice.json"
@@ -70,6 +72,21 @@ def families(log: co.Log, sigma: np.ndarray) -> dict[str, list[tuple[str, ndo.Ob
             )
             for s in KALMAN_RATES
         ]
+    out["kalman-position"] = [
+        (
+            f"σ_q={q:.0e}, σ_w={s:.3g}",
+            ndo.Observer(
+                log.arm,
+                dt=co.DT,
+                observer="kalman",
+                velocity_noise=sigma,
+                disturbance_rate=s,
+                position_noise=q,
+            ),
+        )
+        for q in ANGLE_NOISES
+        for s in KALMAN_RATES
+    ]
     return out
 
 

@@ -30,7 +30,8 @@ def test_auto_is_within_ten_percent_of_the_best_on_the_two_link_logs(two_link, l
 
     _co, log = two_link
     case = auto_choice.case(log, 0, level)
-    # Measured: 0.91/1.07 (no noise), 1.03/1.00 (0.01 rad/s), 0.90/0.96 (0.05 rad/s).
+    # Measured: 0.91/1.07 (no noise), 0.89/0.93 (0.01 rad/s), 0.93/0.94 (0.05 rad/s); on
+    # the noisy logs auto picks the filter measuring θ (exact in these logs).
     assert max(case["ratio"]) <= 1.10, (case["ratio"], case["picked"], case["settings"])
 
 
@@ -41,6 +42,9 @@ def test_choose_reads_the_log_and_builds_what_it_reports(two_link):
     choice = ndo.choose_observer(log.arm, log.theta, dtheta, log.u, co.DT)
     assert choice.observer in ("kalman", "momentum", "chen")
     assert set(choice.scores) == set(ndo.auto.FAMILIES)
+    # θ is exact and θ̇ noisy: the filter measuring θ too wins.
+    assert choice.family == "kalman_position" and "angle noise" in choice.explain()
+    assert choice.settings["position_noise"] is not None
     assert choice.noise.sigma == pytest.approx([0.01, 0.01], rel=0.1)
     text = choice.explain()
     assert f"picked {choice.family}" in text and "velocity noise" in text
@@ -51,6 +55,10 @@ def test_choose_reads_the_log_and_builds_what_it_reports(two_link):
     np.testing.assert_array_equal(
         auto.run(log.theta, dtheta, log.u), built.run(log.theta, dtheta, log.u)
     )
+    # Exact velocities: the angles tell nothing more, and the filter measuring them is
+    # not a candidate.
+    clean = ndo.choose_observer(log.arm, log.theta, log.dtheta, log.u, co.DT)
+    assert "kalman_position" not in clean.scores
     # Only the Kalman family, when asked.
     kalman = ndo.choose_observer(log.arm, log.theta, dtheta, log.u, co.DT, families=("kalman",))
     assert kalman.observer == "kalman" and list(kalman.scores) == ["kalman"]
