@@ -22,6 +22,9 @@
 //!   steady-state gain), σ_v = 0.01 rad/s on every joint, σ_w = 0.3 for the
 //!   random walk and 1.0 for the integrated random walk, the measurement
 //!   noise taken at the arm's reference configuration;
+//! - `observer_step/kalman_position_{random_walk,integrated_random_walk}`:
+//!   the same filter measuring θ too (σ_q = 1e-6 rad), on the velocity
+//!   dynamics: M(q), its inverse and the bias at every sample;
 //! - `observer_step/kalman_per_configuration`: one whole step of the Kalman
 //!   filter per configuration (random walk, σ_w = 0.3): M(q) and an N×N
 //!   Cholesky factor at every sample, with the covariance carried.
@@ -41,7 +44,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group};
 use ndo_core::nalgebra::{SMatrix, SVector, Vector3};
 use ndo_core::{
     Arm, ChenObserver, DisturbanceModel, Gain, KalmanNoise, KalmanObserver, Method,
-    MomentumObserver, SerialArm, TrackingKalmanObserver,
+    MomentumObserver, PositionKalmanObserver, SerialArm, TrackingKalmanObserver,
 };
 
 #[path = "../../ndo-core/benches/support/criterion_config.rs"]
@@ -57,6 +60,8 @@ const C: f64 = 50.0;
 const SAMPLES: usize = 1000;
 /// The Kalman filter's velocity noise σ_v, rad/s RMS per sample.
 const VELOCITY_NOISE: f64 = 0.01;
+/// σ_q of the filter measuring θ, rad: a fine encoder.
+const POSITION_NOISE: f64 = 1e-6;
 
 /// The Kalman filter's σ_w for `model`: N·m/√s for the random walk, N·m/s/√s
 /// for the integrated random walk.
@@ -227,6 +232,28 @@ fn bench_panda(c: &mut Criterion) {
         assert_eq!(obs.health().rejected, 0, "{name}: a sample was rejected");
         // Every period was the nominal one, so every step took the fixed
         // gain, not the slower exact Kalman step that carries a covariance.
+        assert!(
+            obs.state().design().covariance().is_none(),
+            "{name}: the covariance left the steady state"
+        );
+        let mut obs = PositionKalmanObserver::position_kalman(
+            arm.clone(),
+            noise,
+            SVector::repeat(POSITION_NOISE),
+            reference,
+            H,
+        )
+        .unwrap_or_else(|e| panic!("kalman measuring θ, {}: {e}", model.name()));
+        let name = format!("kalman_position_{}", model.name());
+        let mut k = 0usize;
+        group.bench_function(BenchmarkId::new("observer_step", &name), |b| {
+            b.iter(|| {
+                let (th, w, u) = data[k];
+                k = (k + 1) % SAMPLES;
+                black_box(obs.step(black_box(th), black_box(w), black_box(u)))
+            })
+        });
+        assert_eq!(obs.health().rejected, 0, "{name}: a sample was rejected");
         assert!(
             obs.state().design().covariance().is_none(),
             "{name}: the covariance left the steady state"
