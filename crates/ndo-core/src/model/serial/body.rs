@@ -182,6 +182,11 @@ impl<T: Scalar> SpatialInertia<T> {
         &self.first_moment
     }
 
+    /// The rotational inertia Ī about P.
+    pub(super) fn rotational(&self) -> &Matrix3<T> {
+        &self.rotational
+    }
+
     /// The same inertia about the reference point P + r. With h the first
     /// moment about P and h' = h − m r the one about P + r,
     /// Ī' = Σ m_k [x_k − r]×ᵀ[x_k − r]× = Ī + (m |r|² − 2 h·r) 1 + h rᵀ + r h'ᵀ.
@@ -212,31 +217,6 @@ impl<T: Scalar> SpatialInertia<T> {
         Force {
             angular: r * local.angular,
             linear: r * local.linear,
-        }
-    }
-
-    /// The Newton–Euler force (R I Rᵀ) a + v ×* (R I Rᵀ) v of a body with
-    /// this inertia turned by R, computed in its own axes (the cross product
-    /// commutes with the rotation), so the inertia is never rotated.
-    #[inline(always)]
-    pub(super) fn newton_euler_rotated(
-        &self,
-        r: &nalgebra::Matrix3<T>,
-        a: &Motion<T>,
-        v: &Motion<T>,
-    ) -> Force<T> {
-        let v_local = Motion {
-            angular: r.tr_mul(&v.angular),
-            linear: r.tr_mul(&v.linear),
-        };
-        let a_local = Motion {
-            angular: r.tr_mul(&a.angular),
-            linear: r.tr_mul(&a.linear),
-        };
-        let f = self.apply(&a_local) + v_local.cross_force(&self.apply(&v_local));
-        Force {
-            angular: r * f.angular,
-            linear: r * f.linear,
         }
     }
 

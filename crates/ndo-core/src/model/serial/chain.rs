@@ -4,6 +4,7 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
+use super::aligned::AlignedChain;
 use super::body::SpatialInertia;
 use super::bounds::sampled_inertia_bounds;
 use super::joint::JointMotion;
@@ -32,9 +33,13 @@ use crate::numerics::cholesky::{cholesky_or_failing_pivot, inverse_from_cholesky
 /// Algorithms*, Springer 2008, Tables 5.1 and 6.2). Every call works on the
 /// stack, allocates nothing and does one sin/cos per revolute joint.
 ///
-/// The spatial quantities are expressed in the base's orientation about
-/// each body's own joint point, so that moment arms are link lengths, never
-/// distances from the base.
+/// The composite-rigid-body algorithm and the Cᵀ q̇ recursion express the
+/// spatial quantities in the base's orientation about each body's own joint
+/// point, so that moment arms are link lengths, never distances from the
+/// base. The Newton–Euler algorithm and the momentum observer's one pass
+/// for M q̇ and g − Cᵀ q̇ work in each body's own frame turned to put its
+/// joint's axis on z (`aligned.rs`, fixed at construction), where the
+/// inertias are constant and a joint's transform is two plane rotations.
 ///
 /// Construction checks every parameter and that M(q) is positive definite
 /// at q = 0 and at every configuration sampled for the inertia bounds
@@ -76,6 +81,8 @@ pub struct SerialArm<T: Scalar, const N: usize> {
     pub(super) motions: [JointMotion<T>; N],
     /// Each body's inertia about its frame's origin, in its frame's axes.
     pub(super) inertias: [SpatialInertia<T>; N],
+    /// The same chain in joint-aligned frames, for the momentum pass.
+    pub(super) aligned: AlignedChain<T, N>,
     bounds: InertiaBounds<T>,
     /// ‖M(q)⁻¹‖₁ bounded from the same sample as `bounds`.
     inverse_norm: T,
@@ -151,9 +158,18 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         }
         require_all_finite("gravity", None, gravity.iter().copied())?;
         require_each("armature", &armature, require_non_negative)?;
+        let motions = joints.map(|j| JointMotion::new(&j));
+        let inertias = bodies.map(|b| SpatialInertia::of_body(&b));
+        let aligned = AlignedChain::new(
+            &frames_of(&motions, &SVector::zeros()),
+            &joints.map(|j| j.kind),
+            &inertias,
+            &gravity,
+        );
         let mut arm = Self {
-            motions: joints.map(|j| JointMotion::new(&j)),
-            inertias: bodies.map(|b| SpatialInertia::of_body(&b)),
+            motions,
+            inertias,
+            aligned,
             joints,
             bodies,
             gravity,
@@ -244,33 +260,10 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         &self.tip
     }
 
-    /// Body i's frame in the base at every joint i, as [`Frame`]s:
-    ///
-    /// ```text
-    /// R_i = R_{i−1} ᵖR_i(q_i),   p_i = p_{i−1} + R_{i−1} ᵖt_i(q_i),   axis_i = R_{i−1} (R_o a)_i
-    /// ```
+    /// Body i's frame in the base at every joint i ([`frames_of`]).
     #[inline(always)]
     pub(super) fn frames(&self, q: &SVector<T, N>) -> [Frame<T>; N] {
-        let mut rotation = Matrix3::identity();
-        let mut position = Vector3::zeros();
-        let mut frames = [Frame {
-            rotation,
-            position,
-            axis: Vector3::zeros(),
-        }; N];
-        for (i, frame) in frames.iter_mut().enumerate() {
-            let motion = &self.motions[i];
-            let (r, t) = motion.at(q[i]);
-            let axis = rotation * motion.axis_in_parent;
-            position += rotation * t;
-            rotation *= r;
-            *frame = Frame {
-                rotation,
-                position,
-                axis,
-            };
-        }
-        frames
+        frames_of(&self.motions, q)
     }
 
     /// Joint i's motion subspace S_i about its own point p_i, in base axes:
@@ -358,6 +351,38 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         let f = self.frames(q)[N - 1];
         Transform::from_parts(f.rotation, f.position) * self.tip
     }
+}
+
+/// Body i's frame in the base at every joint i, as [`Frame`]s:
+///
+/// ```text
+/// R_i = R_{i−1} ᵖR_i(q_i),   p_i = p_{i−1} + R_{i−1} ᵖt_i(q_i),   axis_i = R_{i−1} (R_o a)_i
+/// ```
+#[inline(always)]
+fn frames_of<T: Scalar, const N: usize>(
+    motions: &[JointMotion<T>; N],
+    q: &SVector<T, N>,
+) -> [Frame<T>; N] {
+    let mut rotation = Matrix3::identity();
+    let mut position = Vector3::zeros();
+    let mut frames = [Frame {
+        rotation,
+        position,
+        axis: Vector3::zeros(),
+    }; N];
+    for (i, frame) in frames.iter_mut().enumerate() {
+        let motion = &motions[i];
+        let (r, t) = motion.at(q[i]);
+        let axis = rotation * motion.axis_in_parent;
+        position += rotation * t;
+        rotation *= r;
+        *frame = Frame {
+            rotation,
+            position,
+            axis,
+        };
+    }
+    frames
 }
 
 impl<T: Scalar, const N: usize> Arm<T, N> for SerialArm<T, N> {

@@ -3,6 +3,7 @@
 //! Newton–Euler and composite-rigid-body algorithms, and Denavit–Hartenberg
 //! tables (docs/theory.md §9).
 
+mod aligned;
 mod body;
 mod bounds;
 mod chain;

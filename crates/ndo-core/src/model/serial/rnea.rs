@@ -3,7 +3,9 @@
 use nalgebra::{SVector, Vector3};
 
 use super::SerialArm;
-use super::spatial::{Force, Motion};
+use super::aligned::{add, cross, rz_t};
+use super::joint::JointKind;
+use super::spatial::Force;
 use crate::Scalar;
 
 impl<T: Scalar, const N: usize> SerialArm<T, N> {
@@ -26,26 +28,29 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         self.newton_euler(q, dq, Some(ddq), &-self.gravity())
     }
 
-    /// RBDA Table 5.1, with every spatial vector of body i about its joint
-    /// point p_i in base axes (`spatial.rs`). Forward, from the base (at rest
-    /// at p = 0, accelerating at (0, `base_acceleration`)):
+    /// RBDA Table 5.1 in the joint-aligned frames of `aligned.rs` (body i's
+    /// spatial vectors about its origin p_i in its own axes, where
+    /// S_i = e_z and the inertia I_i is constant). Forward, from the base (at
+    /// rest, accelerating at (0, `base_acceleration`)), with X_i the motion
+    /// transform from body i−1's frame to body i's (`motion_in_child`):
     ///
     /// ```text
-    /// v_i = v_{i−1} + S_i q̇_i                                 (shifted to p_i: v' = v + ω × (p_i − p_{i−1}))
-    /// a_i = a_{i−1} + S_i q̈_i + v_i × S_i q̇_i
+    /// v_i = X_i v_{i−1} + S_i q̇_i
+    /// a_i = X_i a_{i−1} + S_i q̈_i + v_i × S_i q̇_i
     /// f_i = I_i a_i + v_i ×* I_i v_i                          (Newton–Euler for body i)
     /// ```
     ///
-    /// and backward, from the tip:
+    /// and backward, from the tip (`force_in_parent`):
     ///
     /// ```text
-    /// F_i = f_i + F_{i+1}                                     (shifted to p_i: n' = n + (p_{i+1} − p_i) × f)
+    /// F_i = f_i + X_{i+1}ᵀ F_{i+1}
     /// τ_i = S_i · F_i (+ armature_i q̈_i)
     /// ```
     ///
     /// `base_acceleration` = −g gives the gravity torques with the rest
     /// (a uniformly accelerating base is equivalent to gravity); 0 gives
-    /// none. `ddq = None` is q̈ = 0.
+    /// none. `ddq = None` is q̈ = 0. The base's acceleration is the same at
+    /// every point (it does not turn), so it enters B_0 by rotation alone.
     #[inline(always)]
     pub(super) fn newton_euler(
         &self,
@@ -54,26 +59,78 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
         ddq: Option<&SVector<T, N>>,
         base_acceleration: &Vector3<T>,
     ) -> SVector<T, N> {
-        let frames = self.frames(q);
-        let mut forces = [Force::zero(); N];
-        let mut v = Motion::zero();
-        let mut a = Motion {
-            angular: Vector3::zeros(),
-            linear: *base_acceleration,
-        };
-        let mut previous = Vector3::zeros();
-        for (i, frame) in frames.iter().enumerate() {
-            let r = frame.position - previous;
-            previous = frame.position;
-            v = self.plus_joint_velocity(i, &v.shift(&r), &frame.axis, dq[i]);
-            // v × S_i q̇_i, with v already including joint i (S_i × S_i = 0).
-            a = a.shift(&r) + self.cross_joint(i, &v, &frame.axis) * dq[i];
-            if let Some(ddq) = ddq {
-                a = self.plus_joint_velocity(i, &a, &frame.axis, ddq[i]);
-            }
-            forces[i] = self.inertias[i].newton_euler_rotated(&frame.rotation, &a, &v);
+        if self.aligned.revolute_only {
+            self.newton_euler_of::<true>(q, dq, ddq, base_acceleration)
+        } else {
+            self.newton_euler_of::<false>(q, dq, ddq, base_acceleration)
         }
-        self.project_backward(&frames, &forces, ddq)
+    }
+
+    /// [`Self::newton_euler`], every joint taken as revolute if `REVOLUTE`.
+    #[inline(always)]
+    fn newton_euler_of<const REVOLUTE: bool>(
+        &self,
+        q: &SVector<T, N>,
+        dq: &SVector<T, N>,
+        ddq: Option<&SVector<T, N>>,
+        base_acceleration: &Vector3<T>,
+    ) -> SVector<T, N> {
+        let links = &self.aligned.links;
+        let zero = [T::zero(); 3];
+        let (mut w, mut v) = (zero, zero);
+        let (mut dw, mut dv) = (zero, self.aligned.in_first_frame(base_acceleration));
+        let mut forward = [(zero, zero, (T::zero(), T::zero())); N];
+        for (i, (body, link)) in forward.iter_mut().zip(links).enumerate() {
+            let turn = link.turn::<REVOLUTE>(q[i]);
+            if i == 0 {
+                dv = rz_t(turn.0, turn.1, &dv);
+            } else {
+                (w, v) = link.motion_in_child::<REVOLUTE>(turn, q[i], &w, &v);
+                (dw, dv) = link.motion_in_child::<REVOLUTE>(turn, q[i], &dw, &dv);
+            }
+            let (rate, accel) = (dq[i], ddq.map_or(T::zero(), |a| a[i]));
+            // v_i × S_i q̇_i: (ω × e_z, v × e_z) q̇ for a revolute joint,
+            // (0, ω × e_z) q̇ for a prismatic one, with ω × e_z = (ω_y, −ω_x, 0).
+            match link.kind::<REVOLUTE>() {
+                JointKind::Revolute => {
+                    w[2] += rate;
+                    dw = [dw[0] + rate * w[1], dw[1] - rate * w[0], dw[2] + accel];
+                    dv = [dv[0] + rate * v[1], dv[1] - rate * v[0], dv[2]];
+                }
+                JointKind::Prismatic => {
+                    v[2] += rate;
+                    dv = [dv[0] + rate * w[1], dv[1] - rate * w[0], dv[2] + accel];
+                }
+            }
+            // v ×* (n, f) = (ω × n + v × f, ω × f) for the momentum (n, f).
+            let (hn, hf) = link.momentum(&w, &v);
+            let (an, af) = link.momentum(&dw, &dv);
+            let n = add(&add(&an, &cross(&w, &hn)), &cross(&v, &hf));
+            let f = add(&af, &cross(&w, &hf));
+            *body = (n, f, turn);
+        }
+        let mut tau = SVector::zeros();
+        let Some(&(mut n, mut f, _)) = forward.last() else {
+            return tau;
+        };
+        for i in (0..N).rev() {
+            let (link, turn) = (&links[i], forward[i].2);
+            tau[i] = match link.kind::<REVOLUTE>() {
+                JointKind::Revolute => n[2],
+                JointKind::Prismatic => f[2],
+            };
+            if let Some(ddq) = ddq {
+                tau[i] += self.armature()[i] * ddq[i];
+            }
+            if i == 0 {
+                break;
+            }
+            let (n_up, f_up) = link.force_in_parent::<REVOLUTE>(turn, q[i], &n, &f);
+            let parent = &forward[i - 1];
+            n = add(&parent.0, &n_up);
+            f = add(&parent.1, &f_up);
+        }
+        tau
     }
 
     /// g(q): the Newton–Euler algorithm with q̇ = q̈ = 0, where every body

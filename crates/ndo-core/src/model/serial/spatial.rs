@@ -50,17 +50,6 @@ impl<T: Scalar> Motion<T> {
         }
     }
 
-    /// The force cross product ×* = −(×)ᵀ, dual to the motion cross product
-    /// (RBDA eq. 2.31):
-    /// (ω, v) ×* (n, f) = (ω × n + v × f, ω × f).
-    #[inline(always)]
-    pub(super) fn cross_force(&self, f: &Force<T>) -> Force<T> {
-        Force {
-            angular: self.angular.cross(&f.angular) + self.linear.cross(&f.linear),
-            linear: self.angular.cross(&f.linear),
-        }
-    }
-
     /// The scalar product m · f = ω · n + v · f (a power), the same about
     /// every reference point.
     #[inline(always)]
