@@ -369,17 +369,15 @@ def panda_misses(w, pr, pp) -> None:
             f"{ns(bias)} ({bias / step:.0%}), and the matrix exponential the step does not "
             f"form {ns(expm)}. Under callgrind (`crates/ndo-urdf/examples/panda_step.rs`, "
             "instructions per step, which the machine's load cannot change) the step is "
-            "16.0 k instructions, down from 17.8 k two commits before: Y = c·I "
-            "scales instead of multiplying 7×7 matrices, the Taylor action on the vector is "
-            "planned from a sampled bound on ‖M⁻¹‖₁ (degree 16 instead of 21), the joint "
-            "angles' sin/cos take 61 instructions instead of glibc's 180, and the recursions "
-            "skip the zero half of each joint's motion subspace. What is left is CRBA with "
-            "the Cholesky factor and M⁻¹ (7.6 k), RNEA (6.1 k) and the Taylor "
-            "series (2.2 k, 16 matrix–vector products): no single part is the gap, so the "
-            "next step is the code of the two recursions themselves (their loops move "
-            "6-vectors through memory rather than registers). Built for this CPU "
-            "(`-C target-cpu=x86-64-v3`, AVX2 and FMA) the example's whole loop (the step "
-            "and making its inputs) is 14.8 k instructions per step instead of 18.6 k, and "
+            "14.1 k instructions (16.8 k before RNEA moved to the joint-aligned frames of "
+            "`model/serial/aligned.rs`, 17.8 k before Y = c·I scaled instead of multiplying "
+            "7×7 matrices, the Taylor action was planned from a sampled bound on ‖M⁻¹‖₁ and "
+            "the joint angles' sin/cos took 61 instructions instead of glibc's 180). Most "
+            "of what is left is CRBA with the Cholesky factor and M⁻¹, which still works in "
+            "6-vectors, and the Taylor series (16 matrix–vector products). Built for this "
+            "CPU (`-C target-cpu=x86-64-v3`, AVX2 and FMA) the example's whole loop was "
+            "14.8 k instructions per step instead of 18.6 k, measured before the aligned "
+            "frames, and "
             f"was 6–21 % faster in wall time (two runs of each).{scale}"
         )
     mom, one_pass = pr["observer_step/momentum"]["median"], pr["momentum_and_drift"]["median"]
@@ -387,10 +385,12 @@ def panda_misses(w, pr, pp) -> None:
         w(
             f"- **Panda momentum-observer step (≤ 400 ns, issue 12).** {ns(mom)}, of which the "
             f"one pass for M q̇ and g − Cᵀ q̇ is {ns(one_pass)} ({one_pass / mom:.0%}); the "
-            "update itself is a few vector operations. That pass is one forward and one "
-            f"backward recursion, like the bias by RNEA ({ns(bias)} here), so it needs the "
-            "same work on the recursions as the Chen step above (seven sin/cos pairs, the "
-            "frames, and the bodies' inertias rotated into base axes)."
+            "update itself is a few vector operations. Under callgrind the whole step is "
+            "3.1 k instructions (5.8 k before the pass moved to the joint-aligned frames of "
+            "`model/serial/aligned.rs`, which in six alternating runs made it 0.56× as "
+            "long): seven sin/cos (0.4 k), the two loops' arithmetic (1.6 k, without fused "
+            "multiply-adds on this build's x86-64 baseline), the input checks (0.3 k). This "
+            "run's time against the target is the machine's load as much as the code's."
         )
     if pp is None:
         return
