@@ -115,6 +115,7 @@ def panda_criterion() -> dict[str, dict[str, float]] | None:
     names += [f"observer_step/{m}" for m in (*PANDA_METHODS, "momentum")]
     names += [f"observer_step/kalman_{m}" for m in KALMAN_MODELS]
     names += ["observer_step/kalman_per_configuration"]
+    names += [f"observer_step/kalman_position_{m}" for m in KALMAN_MODELS]
     try:
         return {n: criterion(f"panda_f64/{n}") for n in names}
     except FileNotFoundError:
@@ -221,6 +222,14 @@ def panda_section(w, pr, pp) -> None:
                 None,
             )
         ]
+        rows += [
+            (
+                f"whole Kalman-filter step measuring θ too, {label} (σ_q = 1e-6 rad)",
+                f"observer_step/kalman_position_{m}",
+                None,
+            )
+            for m, label in KALMAN_MODELS.items()
+        ]
         for label, key, issue in rows:
             ref = ns(ISSUE[issue]) if issue else ""
             share = f"{pr[key]['median'] / step:.0%}"
@@ -238,9 +247,14 @@ def panda_section(w, pr, pp) -> None:
             for m, label in KALMAN_MODELS.items()
         )
         kal += (
-            f", and {pr['observer_step/kalman_per_configuration']['median'] / mom:.2f}× for the "
-            "random walk per configuration"
+            f", {pr['observer_step/kalman_per_configuration']['median'] / mom:.2f}× for the "
+            "random walk per configuration, and "
         )
+        kal += " and ".join(
+            f"{pr[f'observer_step/kalman_position_{m}']['median'] / mom:.2f}× for the {label}"
+            for m, label in KALMAN_MODELS.items()
+        )
+        kal += " measuring θ too (σ_q = 1e-6 rad)"
         w(
             "\nThe Kalman filter's step (σ_w = 0.3 N·m/√s for the random walk, 1.0 N·m/s/√s for "
             "the integrated random walk, M R M at the arm's reference configuration) takes, "
@@ -248,8 +262,9 @@ def panda_section(w, pr, pp) -> None:
             "pass for M q̇ and g − Cᵀ q̇, and its update adds three 7×7 matrix–vector products "
             "into and out of the decoupled channels (four for the integrated random walk). The "
             "filter per configuration also forms M(q) by CRBA, factors the 7×7 innovation "
-            "covariance and updates the 2N-state covariance's blocks. The issue sets no target "
-            "for either.\n"
+            "covariance and updates the 2N-state covariance's blocks. The filter measuring θ "
+            "runs on the velocity dynamics: M(q) with its inverse and the bias at every "
+            "sample, as Chen's step. The issue sets no target for any of them.\n"
         )
     if pp is None:
         w("Pinocchio is not installed: no Python figures for the Panda.\n")
