@@ -287,7 +287,8 @@ class PinocchioKalman:
         self.velocity_variance = np.diag(sv**2)
         self.r = big_m @ self.velocity_variance @ big_m
         # With per_configuration, the measurement noise is M(q_k) R M(q_k) at every
-        # sample and the covariance is always carried: the time-varying filter.
+        # sample and the covariance is always carried: the time-varying filter, of
+        # either model (the 2N- or 3N-state system is the same code).
         self.per_configuration = per_configuration
         self.hm = np.hstack([np.eye(n), np.zeros((n, n * (self.m - 1)))])
         phi, q = self.discretize(h)

@@ -200,8 +200,11 @@ def test_it_beats_the_momentum_observers_best_gain_on_a_noisy_log():
     assert np.all(kalman < best_momentum), (kalman, best_momentum)
 
 
+@pytest.mark.parametrize("disturbance", ["random_walk", "integrated_random_walk"])
 @pytest.mark.parametrize("irregular", [False, True])
-def test_the_filter_per_configuration_matches_the_time_varying_one_on_pinocchio(irregular):
+def test_the_filter_per_configuration_matches_the_time_varying_one_on_pinocchio(
+    disturbance, irregular
+):
     """per_configuration=True against the same time-varying filter on the whole system,
     M(q_k) R M(q_k) at every sample, started from SciPy's steady state at the reference."""
     arm, model = panda()
@@ -210,31 +213,55 @@ def test_the_filter_per_configuration_matches_the_time_varying_one_on_pinocchio(
     periods = rng.uniform(0.3, 1.7, n) * 1e-3 if irregular else np.full(n, 1e-3)
     theta, dtheta, u = swing(model, periods)
     sigma_v, sigma_w = np.linspace(0.005, 0.02, 7), np.linspace(3.0, 0.5, 7)
+    integrated = disturbance == "integrated_random_walk"
     obs = ndo.Observer(
         arm,
         dt=1e-3,
         observer="kalman",
         velocity_noise=sigma_v,
         disturbance_rate=sigma_w,
+        disturbance=disturbance,
         per_configuration=True,
     )
     assert obs.per_configuration is True and "per_configuration=True" in repr(obs)
+    assert obs.disturbance == disturbance
     ours = obs.run(theta, dtheta, u, dt=periods if irregular else None)
     ref = PinocchioKalman(
-        model, sigma_v, sigma_w, 1e-3, False, obs.reference, per_configuration=True
+        model, sigma_v, sigma_w, 1e-3, integrated, obs.reference, per_configuration=True
     )
     theirs = reference_run(ref, theta, dtheta, u, periods)
     gap = np.abs(ours - theirs).max() / np.abs(theirs).max()
     assert gap <= 1e-10, gap
-    # It pickles with its covariance and continues bit for bit.
+    # It pickles and copies with its covariance (and, for the integrated random
+    # walk, its rate) and continues bit for bit.
     restored = pickle.loads(pickle.dumps(obs))
+    twin = copy.deepcopy(obs)
     for k in range(5):
-        assert restored.step(theta[k], dtheta[k], u[k]) == obs.step(theta[k], dtheta[k], u[k])
+        a = obs.step_dt(theta[k], dtheta[k], u[k], periods[k])
+        assert restored.step_dt(theta[k], dtheta[k], u[k], periods[k]) == a
+        assert twin.step_dt(theta[k], dtheta[k], u[k], periods[k]) == a
     *common, (momentum, rate, covariance) = obs.__reduce__()[2]
-    assert rate == [] and len(covariance) == 3 * 49
-    with pytest.raises(ndo.NdoError) as err:
-        copy.copy(obs).__setstate__((*common, (momentum, rate, covariance[:-1])))
-    assert err.value.argument == "covariance"
+    blocks = 6 if integrated else 3
+    assert len(rate) == (7 if integrated else 0) and len(covariance) == blocks * 49
+    bad_states = [
+        ((momentum, rate, covariance[:-1]), "covariance"),
+        ((momentum, rate, [float("nan"), *covariance[1:]]), "covariance"),
+        ((momentum[:-1], rate, covariance), "momentum"),
+        ((momentum, rate, None), "covariance"),
+    ]
+    if integrated:
+        bad_states += [
+            ((momentum, rate[:-1], covariance), "rate"),
+            ((momentum, [float("inf"), *rate[1:]], covariance), "rate"),
+        ]
+    for bad, name in bad_states:
+        target = copy.copy(obs)
+        before = copy.deepcopy(target)
+        with pytest.raises(ndo.NdoError) as err:
+            target.__setstate__((*common, bad))
+        assert err.value.argument == name, (bad, err.value)
+        # A refused state leaves the observer as it was.
+        assert target.step(theta[5], dtheta[5], u[5]) == before.step(theta[5], dtheta[5], u[5])
 
 
 def test_per_configuration_is_refused_where_it_does_not_apply():
@@ -242,13 +269,3 @@ def test_per_configuration_is_refused_where_it_does_not_apply():
     with pytest.raises(ndo.NdoError) as err:
         ndo.Observer(arm, c=5.0, observer="momentum", per_configuration=True)
     assert err.value.argument == "per_configuration"
-    with pytest.raises(ndo.NdoError) as err:
-        ndo.Observer(
-            arm,
-            observer="kalman",
-            velocity_noise=0.01,
-            disturbance_rate=1.0,
-            disturbance="integrated_random_walk",
-            per_configuration=True,
-        )
-    assert err.value.argument == "disturbance"

@@ -408,7 +408,7 @@ class Observer:
     computed once, and an irregular period gets an exact Kalman step.
     per_configuration=True takes the measurement noise at every sample's
     configuration instead and carries the full covariance (the time-varying
-    filter; random walk only; more accurate where the inertia varies).
+    filter, for either model of d; more accurate where the inertia varies).
 
     method is the discretization: "foh" (exact with a first-order hold, the
     default, stable for every dt), "zoh" (exact with everything held: stable

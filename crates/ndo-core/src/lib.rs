@@ -69,11 +69,12 @@ pub use model::{
 pub use numerics::expm;
 pub use observer::{
     BasicObserver, Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, Design,
-    DesignState, DisturbanceModel, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, Kalman,
-    KalmanNoise, KalmanObserver, KalmanSample, KalmanState, LogRow, Method, Momentum,
+    DesignState, DisturbanceModel, DisturbanceObserver, FaultPolicy, Gain, Guard, Health,
+    IntegratedTrackingKalman, IntegratedTrackingKalmanObserver, IntegratedTrackingKalmanState,
+    Kalman, KalmanNoise, KalmanObserver, KalmanSample, KalmanState, LogRow, Method, Momentum,
     MomentumObserver, MomentumSample, MomentumState, Observer, ObserverState, PAPER_GAIN, RowError,
-    Sample, StabilityLimit, TrackingKalman, TrackingKalmanObserver, TrackingKalmanState,
-    UnknownMethod, Update, stability_limit,
+    Sample, StabilityLimit, TrackedCovariance, TrackingKalman, TrackingKalmanObserver,
+    TrackingKalmanState, UnknownMethod, Update, stability_limit,
 };
 pub use scalar::Scalar;
 pub use two_link::{

@@ -10,10 +10,10 @@ mod panda;
 #[path = "common/plant.rs"]
 mod plant;
 
-use ndo_core::nalgebra::{SVector, Vector1, Vector3};
+use ndo_core::nalgebra::{SMatrix, SVector, Vector1, Vector3};
 use ndo_core::{
-    Arm, Body, DisturbanceModel, Joint, JointLimits, KalmanNoise, KalmanObserver, SerialArm,
-    TrackingKalmanObserver, Transform,
+    Arm, Body, DisturbanceModel, IntegratedTrackingKalmanObserver, Joint, JointLimits, KalmanNoise,
+    KalmanObserver, SerialArm, TrackingKalmanObserver, Transform,
 };
 
 const N: usize = 7;
@@ -300,7 +300,7 @@ fn tracking_the_configuration_converges_on_the_arm_and_round_trips() {
             before.estimate(),
             before.last_sample(),
             before.input(),
-            design.momentum(),
+            (design.momentum(), ()),
             *design.covariance(),
         )
         .unwrap();
@@ -309,6 +309,202 @@ fn tracking_the_configuration_converges_on_the_arm_and_round_trips() {
         model: DisturbanceModel::IntegratedRandomWalk,
         ..noise
     };
-    let e = TrackingKalmanObserver::tracking_kalman(arm, integrated, reference, 1e-3).unwrap_err();
+    let e = TrackingKalmanObserver::tracking_kalman(arm.clone(), integrated, reference, 1e-3)
+        .unwrap_err();
     assert_eq!(e.argument(), Some("disturbance"));
+    let e =
+        IntegratedTrackingKalmanObserver::tracking_kalman(arm, noise, reference, 1e-3).unwrap_err();
+    assert_eq!(e.argument(), Some("disturbance"));
+}
+
+fn integrated_tracking(rate: f64) -> IntegratedTrackingKalmanObserver<f64, SerialArm<f64, N>, N> {
+    let arm = panda::panda::<f64>();
+    let reference = arm.reference_configuration();
+    let noise = noise(DisturbanceModel::IntegratedRandomWalk, 1e-3, rate);
+    IntegratedTrackingKalmanObserver::tracking_kalman(arm, noise, reference, 1e-3).unwrap()
+}
+
+#[test]
+fn tracking_the_integrated_random_walk_is_the_steady_filter_where_the_inertia_is_constant() {
+    let noise = KalmanNoise {
+        velocity_noise: Vector1::new(0.01),
+        disturbance_rate: Vector1::new(5.0),
+        model: DisturbanceModel::IntegratedRandomWalk,
+    };
+    let mut steady = KalmanObserver::kalman(flywheel(), noise, Vector1::zeros(), 1e-3).unwrap();
+    let mut tracking = IntegratedTrackingKalmanObserver::tracking_kalman(
+        flywheel(),
+        noise,
+        Vector1::zeros(),
+        1e-3,
+    )
+    .unwrap();
+    let mut worst: f64 = 0.0;
+    for k in 0..3000 {
+        let t = k as f64 * 1e-3;
+        let w = Vector1::new((3.0 * t).sin() + 0.01 * ((k * 7919) % 13) as f64);
+        let u = Vector1::new((2.0 * t).cos());
+        let a = steady.step(Vector1::zeros(), w, u).unwrap()[0];
+        let b = tracking.step(Vector1::zeros(), w, u).unwrap()[0];
+        worst = worst.max((a - b).abs());
+    }
+    assert!(worst < 1e-9, "{worst:.2e}");
+    let rates = (
+        steady.state().design().rate()[0],
+        tracking.state().design().rate()[0],
+    );
+    assert!((rates.0 - rates.1).abs() < 1e-7, "{rates:?}");
+}
+
+/// The largest |a − b| over the blocks, relative to the largest |b|.
+fn block_gap(a: &[SMatrix<f64, N, N>], b: &[SMatrix<f64, N, N>]) -> f64 {
+    let scale = b.iter().map(|m| m.amax()).fold(0.0, f64::max);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).amax())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+#[test]
+fn the_integrated_tracking_filter_converges_to_the_steady_gain_at_a_fixed_configuration() {
+    // Held at the reference configuration, where M(q) R M(q) is the fixed
+    // filter's R̄, the time-varying filter started far from the steady state
+    // (Π scaled by 30, its off-diagonal blocks dropped) must come back to it,
+    // and to the fixed filter's gain.
+    let mut tracking = integrated_tracking(50.0);
+    let arm = tracking.arm().clone();
+    let reference = arm.reference_configuration();
+    let mut steady = filter(DisturbanceModel::IntegratedRandomWalk, 50.0);
+    let start = *tracking.state().design().covariance();
+    let mut far = start.map(|b| b * 30.0);
+    for i in [1, 2, 4] {
+        far[i] = SMatrix::zeros();
+    }
+    let zero = SVector::<f64, N>::zeros();
+    let far_state = tracking
+        .state_from_parts(zero, None, None, (zero, zero), far)
+        .unwrap();
+    tracking.restore(far_state);
+    assert!(block_gap(tracking.state().design().covariance(), &start) > 1.0);
+    let sample = |k: usize| {
+        let t = k as f64 * 1e-3;
+        let dq = SVector::<f64, N>::from_fn(|i, _| 0.3 * (2.0 * t + i as f64).sin());
+        let u = SVector::<f64, N>::from_fn(|i, _| (3.0 * t + i as f64).cos());
+        (dq, u)
+    };
+    for k in 0..4000 {
+        let (dq, u) = sample(k);
+        tracking.step(reference, dq, u).unwrap();
+        steady.step(reference, dq, u).unwrap();
+    }
+    let gap = block_gap(tracking.state().design().covariance(), &start);
+    assert!(
+        gap < 1e-9,
+        "the covariance is {gap:.2e} off the steady state"
+    );
+    // The gain: the response of d̂, P̂ and ḋ̂ to a change of the measured
+    // θ̇, which is linear in it, from the same state.
+    let (dq, u) = sample(4000);
+    let kick = SVector::<f64, N>::from_fn(|i, _| 0.05 * (i as f64 - 3.0));
+    let response = |tracked: bool| {
+        let step = |dq: SVector<f64, N>| {
+            if tracked {
+                let mut o = tracking.clone();
+                let d = o.step(reference, dq, u).unwrap();
+                let f = o.state();
+                (d, f.design().momentum(), f.design().rate())
+            } else {
+                let mut o = steady.clone();
+                let d = o.step(reference, dq, u).unwrap();
+                let f = o.state();
+                (d, f.design().momentum(), f.design().rate())
+            }
+        };
+        let (a, b) = (step(dq), step(dq + kick));
+        (b.0 - a.0, b.1 - a.1, b.2 - a.2)
+    };
+    let (ours, fixed) = (response(true), response(false));
+    for (name, x, y) in [
+        ("d", ours.0, fixed.0),
+        ("P", ours.1, fixed.1),
+        ("rate", ours.2, fixed.2),
+    ] {
+        let gap = (x - y).amax() / y.amax();
+        // Measured: 3e-15 to 6e-15.
+        assert!(gap < 1e-10, "{name}: the gains differ by {gap:.2e}");
+    }
+}
+
+#[test]
+fn the_integrated_tracking_filter_follows_a_ramp_on_the_arm_through_irregular_periods() {
+    let arm = panda::panda::<f64>();
+    let ramp = |t: f64| constant() + SVector::<f64, N>::repeat(4.0 * t);
+    let mut k = integrated_tracking(500.0);
+    let mut q = start();
+    let mut dq = SVector::<f64, N>::zeros();
+    k.step(q, dq, SVector::zeros()).unwrap();
+    let mut t = 0.0;
+    let mut worst: f64 = 0.0;
+    for i in 0..1500 {
+        let h = 1e-3 * (0.3 + 1.4 * (i as f64 * 0.618_034).fract());
+        let u = control(&arm, t, &q, &dq, 25.0);
+        for s in 0..SUBSTEPS {
+            let ds = ramp(t + (s as f64 + 0.5) * h / SUBSTEPS as f64);
+            (q, dq) = plant::rk4(&arm, &q, &dq, &u, &ds, h / SUBSTEPS as f64);
+        }
+        t += h;
+        let estimate = k.step_dt(q, dq, u, h).unwrap();
+        if t >= 1.0 {
+            worst = worst.max((ramp(t) - estimate).amax());
+        }
+    }
+    // Measured: 3.0e-5, and ḋ̂ within 3.2e-4 of the ramp's 4 N·m/s.
+    assert!(worst < 2e-4, "|d − d̂| up to {worst:.2e} after 1 s");
+    let rate = k.state().design().rate();
+    assert!((rate - SVector::repeat(4.0)).amax() < 0.01, "ḋ̂ = {rate}");
+}
+
+#[test]
+fn a_rejected_sample_leaves_the_integrated_tracking_filter_as_it_was_and_it_round_trips() {
+    let mut k = integrated_tracking(50.0);
+    let q = SVector::<f64, N>::repeat(0.2);
+    k.step(q, q, q).unwrap();
+    k.step_dt(q * 1.01, q, q, 1.5e-3).unwrap();
+    k.step(q * 1.02, q * 0.9, q).unwrap();
+    let before = k.state();
+    let mut bad = q;
+    bad[4] = f64::NAN;
+    assert!(k.step(bad, q, q).is_err());
+    assert!(k.step(q, q, q * 1e200).is_err());
+    assert!(k.step_dt(q, q, q, f64::NAN).is_err());
+    assert_eq!(k.state(), before);
+    let design = before.design();
+    assert!(design.rate().amax() > 0.0);
+    let parts = |rate: SVector<f64, N>, covariance: [SMatrix<f64, N, N>; 6]| {
+        k.state_from_parts(
+            before.estimate(),
+            before.last_sample(),
+            before.input(),
+            (design.momentum(), rate),
+            covariance,
+        )
+    };
+    assert_eq!(parts(design.rate(), *design.covariance()).unwrap(), before);
+    let mut nan_rate = design.rate();
+    nan_rate[2] = f64::NAN;
+    let e = parts(nan_rate, *design.covariance()).unwrap_err();
+    assert_eq!((e.argument(), e.joint()), (Some("rate"), Some(2)));
+    for (block, name) in [(3, "Π_dd"), (5, "Π_rr")] {
+        let mut asymmetric = *design.covariance();
+        asymmetric[block][(0, 1)] += 1.0;
+        let e = parts(design.rate(), asymmetric).unwrap_err();
+        assert_eq!(e.argument(), Some("covariance"), "{name}");
+    }
+    let mut infinite = *design.covariance();
+    infinite[4][(2, 3)] = f64::INFINITY;
+    assert_eq!(
+        parts(design.rate(), infinite).unwrap_err().argument(),
+        Some("covariance")
+    );
 }

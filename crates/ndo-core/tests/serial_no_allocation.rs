@@ -6,8 +6,9 @@ mod panda;
 
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
-    Arm, ChenObserver, Design, DisturbanceModel, Gain, KalmanNoise, KalmanObserver,
-    MomentumObserver, Observer, Scalar, SerialArm, TrackingKalmanObserver,
+    Arm, ChenObserver, Design, DisturbanceModel, Gain, IntegratedTrackingKalmanObserver,
+    KalmanNoise, KalmanObserver, MomentumObserver, Observer, Scalar, SerialArm,
+    TrackingKalmanObserver,
 };
 
 use ndo_alloc_count::allocations_of;
@@ -164,4 +165,32 @@ fn a_tracking_kalman_filter_on_the_chain_does_not_allocate() {
         "{n} allocations in {CALLS} tracking Kalman-filter steps"
     );
     assert!(sink.is_finite());
+}
+
+#[test]
+fn an_integrated_tracking_kalman_filter_on_the_chain_does_not_allocate() {
+    let arm = panda::panda::<f64>();
+    let reference = arm.reference_configuration();
+    let noise = KalmanNoise {
+        velocity_noise: SVector::repeat(0.01),
+        disturbance_rate: SVector::repeat(20.0),
+        model: DisturbanceModel::IntegratedRandomWalk,
+    };
+    let mut obs =
+        IntegratedTrackingKalmanObserver::tracking_kalman(arm, noise, reference, 1e-3).unwrap();
+    let (n, sink) = steps_with_irregular_periods(&mut obs);
+    assert_eq!(
+        n, 0,
+        "{n} allocations in {CALLS} integrated tracking Kalman-filter steps"
+    );
+    assert!(sink.is_finite());
+    // A rejected sample, and its error value, allocate nothing either.
+    let (q, dq) = state::<f64>(0);
+    let mut bad = q;
+    bad[3] = f64::NAN;
+    let n = allocations_of(|| {
+        let refused = obs.step(bad, dq, dq).is_err() && obs.step(q, dq, dq * 1e200).is_err();
+        assert!(refused);
+    });
+    assert_eq!(n, 0, "{n} allocations in two rejected steps");
 }

@@ -5,14 +5,16 @@
 //! [`AnyObserver`] hold one variant per supported (arm, N): the paper's
 //! two-link arm and serial chains of 1 to [`MAX_JOINTS`] joints, and for
 //! observers one per design (Chen's, the momentum observer, the Kalman
-//! filter) on each.
+//! filter, and the Kalman filter per configuration for each model of d) on
+//! each.
 //! `with_observer!` / `with_arm!`
 //! run the same code on whichever variant a value holds, with N as a
 //! constant, so that every method is written once. The list of joint counts
 //! is written once too, in the `dispatch!` invocation below.
 
 use ndo_core::{
-    ChenObserver, KalmanObserver, MomentumObserver, SerialArm, TrackingKalmanObserver, TwoLinkArm,
+    ChenObserver, DisturbanceModel, IntegratedTrackingKalmanObserver, KalmanObserver,
+    MomentumObserver, SerialArm, TrackingKalmanObserver, TwoLinkArm,
 };
 
 use crate::errors::{NdoResult, parameter};
@@ -22,7 +24,7 @@ use crate::observer::{ChenSettings, GainSpec, KalmanSettings, ObserverSettings};
 /// list of (variant, joint count). `$d` is a literal `$`, passed in so that
 /// the generated macros can have metavariables of their own.
 macro_rules! dispatch {
-    ($d:tt; $($variant:ident / $momentum:ident / $kalman:ident / $tracking:ident = $n:literal),+ $(,)?) => {
+    ($d:tt; $($variant:ident / $momentum:ident / $kalman:ident / $tracking:ident / $integrated:ident = $n:literal),+ $(,)?) => {
         /// The most joints a Python arm may have.
         pub const MAX_JOINTS: usize = { let mut m = 0; $(if $n > m { m = $n; })+ m };
 
@@ -68,6 +70,13 @@ macro_rules! dispatch {
             $(
                 #[doc = concat!("The Kalman filter per configuration, on a serial chain of ", stringify!($n), " joints.")]
                 $tracking(TrackingKalmanObserver<f64, SerialArm<f64, $n>, $n>),
+            )+
+            /// The Kalman filter per configuration of the integrated random
+            /// walk, on the two-link arm.
+            IntegratedTrackingTwoLink(IntegratedTrackingKalmanObserver<f64, TwoLinkArm<f64>, 2>),
+            $(
+                #[doc = concat!("The Kalman filter per configuration of the integrated random walk, on a serial chain of ", stringify!($n), " joints.")]
+                $integrated(IntegratedTrackingKalmanObserver<f64, SerialArm<f64, $n>, $n>),
             )+
         }
 
@@ -178,6 +187,16 @@ macro_rules! dispatch {
                             $crate::dispatch::AnyObserver::$tracking($d o),
                         ) => $d body,
                     )+
+                    (
+                        $crate::dispatch::AnyArm::TwoLink($d a),
+                        $crate::dispatch::AnyObserver::IntegratedTrackingTwoLink($d o),
+                    ) => $d body,
+                    $(
+                        (
+                            $crate::dispatch::AnyArm::$variant($d a),
+                            $crate::dispatch::AnyObserver::$integrated($d o),
+                        ) => $d body,
+                    )+
                     ($d a, $d o) => $d otherwise(($d a, $d o)),
                 }
             };
@@ -238,6 +257,18 @@ macro_rules! dispatch {
                             $d body
                         }
                     )+
+                    $crate::dispatch::AnyObserver::IntegratedTrackingTwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$integrated($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
                 }
             };
         }
@@ -290,7 +321,8 @@ macro_rules! dispatch {
         pub(crate) use with_kalman;
 
         /// `with_tracking!(value, o, N => body, otherwise)`: as `with_observer!`
-        /// for the Kalman filter per configuration; `otherwise` for any other.
+        /// for the Kalman filter per configuration, of either model;
+        /// `otherwise` for any other.
         macro_rules! with_tracking {
             ($d value:expr, $d o:ident, $d n:ident => $d body:expr, $d otherwise:expr) => {
                 match $d value {
@@ -301,6 +333,18 @@ macro_rules! dispatch {
                     }
                     $(
                         $crate::dispatch::AnyObserver::$tracking($d o) => {
+                            #[allow(dead_code)]
+                            const $d n: usize = $n;
+                            $d body
+                        }
+                    )+
+                    $crate::dispatch::AnyObserver::IntegratedTrackingTwoLink($d o) => {
+                        #[allow(dead_code)]
+                        const $d n: usize = 2;
+                        $d body
+                    }
+                    $(
+                        $crate::dispatch::AnyObserver::$integrated($d o) => {
                             #[allow(dead_code)]
                             const $d n: usize = $n;
                             $d body
@@ -324,6 +368,8 @@ macro_rules! dispatch {
                     $(AnyObserver::$kalman(o) => AnyArm::$variant(o.arm().clone()),)+
                     AnyObserver::TrackingTwoLink(o) => AnyArm::TwoLink(*o.arm()),
                     $(AnyObserver::$tracking(o) => AnyArm::$variant(o.arm().clone()),)+
+                    AnyObserver::IntegratedTrackingTwoLink(o) => AnyArm::TwoLink(*o.arm()),
+                    $(AnyObserver::$integrated(o) => AnyArm::$variant(o.arm().clone()),)+
                 }
             }
 
@@ -349,12 +395,17 @@ macro_rules! dispatch {
                 kalman: &KalmanSettings<'_, '_>,
                 settings: &ObserverSettings<'_, '_>,
             ) -> NdoResult<Self> {
-                Ok(match (arm, kalman.per_configuration) {
-                    (AnyArm::TwoLink(a), false) => AnyObserver::KalmanTwoLink(settings.kalman(a, kalman)?),
-                    (AnyArm::TwoLink(a), true) => AnyObserver::TrackingTwoLink(settings.tracking_kalman(a, kalman)?),
+                // The filter per configuration is a type per model of d, so
+                // that the random walk's state holds only its own blocks.
+                let integrated = kalman.model == DisturbanceModel::IntegratedRandomWalk;
+                Ok(match (arm, kalman.per_configuration, integrated) {
+                    (AnyArm::TwoLink(a), false, _) => AnyObserver::KalmanTwoLink(settings.kalman(a, kalman)?),
+                    (AnyArm::TwoLink(a), true, false) => AnyObserver::TrackingTwoLink(settings.tracking_kalman(a, kalman)?),
+                    (AnyArm::TwoLink(a), true, true) => AnyObserver::IntegratedTrackingTwoLink(settings.tracking_kalman(a, kalman)?),
                     $(
-                        (AnyArm::$variant(a), false) => AnyObserver::$kalman(settings.kalman(a, kalman)?),
-                        (AnyArm::$variant(a), true) => AnyObserver::$tracking(settings.tracking_kalman(a, kalman)?),
+                        (AnyArm::$variant(a), false, _) => AnyObserver::$kalman(settings.kalman(a, kalman)?),
+                        (AnyArm::$variant(a), true, false) => AnyObserver::$tracking(settings.tracking_kalman(a, kalman)?),
+                        (AnyArm::$variant(a), true, true) => AnyObserver::$integrated(settings.tracking_kalman(a, kalman)?),
                     )+
                 })
             }
@@ -386,13 +437,13 @@ macro_rules! dispatch {
 }
 
 dispatch!($;
-    Serial1 / MomentumSerial1 / KalmanSerial1 / TrackingSerial1 = 1,
-    Serial2 / MomentumSerial2 / KalmanSerial2 / TrackingSerial2 = 2,
-    Serial3 / MomentumSerial3 / KalmanSerial3 / TrackingSerial3 = 3,
-    Serial4 / MomentumSerial4 / KalmanSerial4 / TrackingSerial4 = 4,
-    Serial5 / MomentumSerial5 / KalmanSerial5 / TrackingSerial5 = 5,
-    Serial6 / MomentumSerial6 / KalmanSerial6 / TrackingSerial6 = 6,
-    Serial7 / MomentumSerial7 / KalmanSerial7 / TrackingSerial7 = 7,
+    Serial1 / MomentumSerial1 / KalmanSerial1 / TrackingSerial1 / IntegratedTrackingSerial1 = 1,
+    Serial2 / MomentumSerial2 / KalmanSerial2 / TrackingSerial2 / IntegratedTrackingSerial2 = 2,
+    Serial3 / MomentumSerial3 / KalmanSerial3 / TrackingSerial3 / IntegratedTrackingSerial3 = 3,
+    Serial4 / MomentumSerial4 / KalmanSerial4 / TrackingSerial4 / IntegratedTrackingSerial4 = 4,
+    Serial5 / MomentumSerial5 / KalmanSerial5 / TrackingSerial5 / IntegratedTrackingSerial5 = 5,
+    Serial6 / MomentumSerial6 / KalmanSerial6 / TrackingSerial6 / IntegratedTrackingSerial6 = 6,
+    Serial7 / MomentumSerial7 / KalmanSerial7 / TrackingSerial7 / IntegratedTrackingSerial7 = 7,
 );
 
 impl AnyArm {

@@ -7,8 +7,8 @@ use ndo_core::nalgebra::Matrix3;
 use ndo_core::nalgebra::{SMatrix, SVector};
 use ndo_core::{
     ChenObserver, DEFAULT_SAMPLE_TIME, DisturbanceModel, FaultPolicy, Gain, Guard, Health,
-    KalmanNoise, KalmanObserver, LogRow, Method, MomentumObserver, PAPER_GAIN,
-    TrackingKalmanObserver,
+    IntegratedTrackingKalmanObserver, KalmanNoise, KalmanObserver, LogRow, Method,
+    MomentumObserver, PAPER_GAIN, TrackedCovariance, TrackingKalman, TrackingKalmanObserver,
 };
 use numpy::{PyArray1, PyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -587,7 +587,12 @@ impl PyObserver {
                 .iter()
                 .flat_map(|m| m.transpose().as_slice().to_vec())
                 .collect();
-            Some((flat(f.momentum().as_slice()), Vec::new(), Some(covariance)))
+            // The random walk holds no rate: its pickle keeps an empty one.
+            let rate = match o.design().noise().model {
+                DisturbanceModel::RandomWalk => Vec::new(),
+                DisturbanceModel::IntegratedRandomWalk => flat(f.rate().as_slice()),
+            };
+            Some((flat(f.momentum().as_slice()), rate, Some(covariance)))
         }, None));
         let (e, last, h, u, _) = pickled;
         let pickled: ObserverPickle = (e, last, h, u, filter);
@@ -1128,16 +1133,21 @@ impl ObserverSettings<'_, '_> {
             .with_guard(guard)?)
     }
 
-    /// The Kalman filter per configuration on `arm` with `kalman`.
-    pub fn tracking_kalman<A: ndo_core::Arm<f64, N>, const N: usize>(
+    /// The Kalman filter per configuration on `arm` with `kalman`, its
+    /// covariance `C` that of `kalman`'s model.
+    pub fn tracking_kalman<A, C, const N: usize>(
         &self,
         arm: A,
         kalman: &KalmanSettings<'_, '_>,
-    ) -> NdoResult<TrackingKalmanObserver<f64, A, N>> {
+    ) -> NdoResult<ndo_core::Observer<f64, TrackingKalman<f64, A, N, C>, N>>
+    where
+        A: ndo_core::Arm<f64, N>,
+        C: TrackedCovariance<f64, N>,
+    {
         let guard = self.guard::<N>(None)?;
         let (noise, reference) = kalman.parts(&arm)?;
         Ok(
-            TrackingKalmanObserver::tracking_kalman(arm, noise, reference, self.dt)?
+            ndo_core::Observer::tracking_kalman(arm, noise, reference, self.dt)?
                 .with_initial_estimate(self.initial_estimate::<N>()?)?
                 .with_guard(guard)?,
         )
@@ -1297,24 +1307,53 @@ impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for KalmanObserver<f
     }
 }
 
+/// A Kalman filter per configuration's pickled state, parsed: P̂, the rate
+/// as pickled, and the `B` covariance blocks.
+type TrackingParts<'a, const N: usize, const B: usize> =
+    (SVector<f64, N>, &'a [f64], [SMatrix<f64, N, N>; B]);
+
+/// The pickled state of a Kalman filter per configuration, parsed.
+fn tracking_parts<const N: usize, const B: usize>(
+    parts: &StateParts<N>,
+) -> NdoResult<TrackingParts<'_, N, B>> {
+    let (momentum, rate, covariance) = filter_of(parts)?;
+    let Some(c) = covariance else {
+        return Err(input(
+            "covariance",
+            "the filter per configuration needs its covariance".to_owned(),
+        )
+        .into());
+    };
+    let b = blocks(c, B, N)?;
+    let covariance = core::array::from_fn(|i| SMatrix::from_row_slice(&b[i]));
+    Ok((part::<N>("momentum", momentum)?, rate, covariance))
+}
+
 impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N> for TrackingKalmanObserver<f64, A, N> {
     type State = ndo_core::ObserverState<ndo_core::TrackingKalmanState<f64, N>, f64, N>;
     fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
-        let (momentum, _, covariance) = filter_of(&parts)?;
-        let Some(c) = covariance else {
-            return Err(input(
-                "covariance",
-                "the filter per configuration needs its covariance".to_owned(),
-            )
-            .into());
-        };
-        let b = blocks(c, 3, N)?;
-        let covariance = core::array::from_fn(|i| SMatrix::from_row_slice(&b[i]));
+        let (momentum, _, covariance) = tracking_parts::<N, 3>(&parts)?;
         Ok(self.state_from_parts(
             parts.estimate,
             parts.last,
             parts.input,
-            part::<N>("momentum", momentum)?,
+            (momentum, ()),
+            covariance,
+        )?)
+    }
+}
+
+impl<A: ndo_core::Arm<f64, N>, const N: usize> FromParts<N>
+    for IntegratedTrackingKalmanObserver<f64, A, N>
+{
+    type State = ndo_core::ObserverState<ndo_core::IntegratedTrackingKalmanState<f64, N>, f64, N>;
+    fn state_from(&self, parts: StateParts<N>) -> NdoResult<Self::State> {
+        let (momentum, rate, covariance) = tracking_parts::<N, 6>(&parts)?;
+        Ok(self.state_from_parts(
+            parts.estimate,
+            parts.last,
+            parts.input,
+            (momentum, part::<N>("rate", rate)?),
             covariance,
         )?)
     }

@@ -24,7 +24,9 @@
 //!   noise taken at the arm's reference configuration;
 //! - `observer_step/kalman_per_configuration`: one whole step of the Kalman
 //!   filter per configuration (random walk, σ_w = 0.3): M(q) and an N×N
-//!   Cholesky factor at every sample, with the covariance carried.
+//!   Cholesky factor at every sample, with the covariance carried;
+//! - `observer_step/kalman_per_configuration_integrated`: the same for the
+//!   integrated random walk (σ_w = 1.0), its covariance six N×N blocks.
 //!
 //! Every call sees a new state of a smooth, 1 s periodic motion (1000
 //! samples at 1 kHz within the joint limits), as in a real loop.
@@ -40,8 +42,8 @@ use std::path::{Path, PathBuf};
 use criterion::{BenchmarkId, Criterion, criterion_group};
 use ndo_core::nalgebra::{SMatrix, SVector, Vector3};
 use ndo_core::{
-    Arm, ChenObserver, DisturbanceModel, Gain, KalmanNoise, KalmanObserver, Method,
-    MomentumObserver, SerialArm, TrackingKalmanObserver,
+    Arm, ChenObserver, DisturbanceModel, Gain, IntegratedTrackingKalmanObserver, KalmanNoise,
+    KalmanObserver, Method, MomentumObserver, SerialArm, TrackingKalmanObserver,
 };
 
 #[path = "../../ndo-core/benches/support/criterion_config.rs"]
@@ -255,6 +257,31 @@ fn bench_panda(c: &mut Criterion) {
         obs.health().rejected,
         0,
         "kalman per configuration: a sample was rejected"
+    );
+    let model = DisturbanceModel::IntegratedRandomWalk;
+    let noise = KalmanNoise {
+        velocity_noise: SVector::repeat(VELOCITY_NOISE),
+        disturbance_rate: SVector::repeat(disturbance_rate(model)),
+        model,
+    };
+    let mut obs =
+        IntegratedTrackingKalmanObserver::tracking_kalman(arm.clone(), noise, reference, H)
+            .unwrap_or_else(|e| panic!("integrated kalman per configuration: {e}"));
+    let mut k = 0usize;
+    group.bench_function(
+        BenchmarkId::new("observer_step", "kalman_per_configuration_integrated"),
+        |b| {
+            b.iter(|| {
+                let (th, w, u) = data[k];
+                k = (k + 1) % SAMPLES;
+                black_box(obs.step(black_box(th), black_box(w), black_box(u)))
+            })
+        },
+    );
+    assert_eq!(
+        obs.health().rejected,
+        0,
+        "integrated kalman per configuration: a sample was rejected"
     );
     group.finish();
 }

@@ -34,10 +34,20 @@ pub trait DesignState<T: Scalar, const N: usize>: Copy + PartialEq + Debug {
 /// Implements [`DesignState`] for a design's state struct `$state<T, N>` with
 /// the fields `estimate: SVector<T, N>` and `last: Option<…>`, whose held
 /// sample has the fields `theta` and `dtheta`: every design's state so far.
+/// `held_sample_state!($state, P: Bound)` does it for `$state<T, N, P>`, a
+/// state with one type parameter more.
 macro_rules! held_sample_state {
     ($state:ident) => {
-        impl<T: $crate::Scalar, const N: usize> $crate::observer::DesignState<T, N>
-            for $state<T, N>
+        $crate::observer::design::held_sample_state!(@impl $state; [] []);
+    };
+    ($state:ident, $param:ident: $($bound:tt)+) => {
+        $crate::observer::design::held_sample_state!(
+            @impl $state; [$param: $($bound)+] [$param]
+        );
+    };
+    (@impl $state:ident; [$($generics:tt)*] [$($args:tt)*]) => {
+        impl<T: $crate::Scalar, const N: usize, $($generics)*> $crate::observer::DesignState<T, N>
+            for $state<T, N, $($args)*>
         {
             #[inline]
             fn estimate(&self) -> nalgebra::SVector<T, N> {

@@ -408,19 +408,32 @@ impl<T: Scalar, A: Arm<T, N>, const N: usize> Kalman<T, A, N> {
         (g.momentum, g.disturbance, g.rate)
     }
 
+    /// Block (i, j) of the steady-state posterior covariance in physical
+    /// coordinates, over the states (P, d, ḋ) numbered 0, 1, 2: each
+    /// channel's normalized covariance scaled back by h^(2m − 1 − i − j)
+    /// and taken through T⁻¹, T⁻¹ diag(·) T⁻ᵀ.
+    fn steady_block(&self, i: usize, j: usize) -> SMatrix<T, N, N> {
+        let power = 2 * self.noise.model.order() as usize - 1 - i - j;
+        // A product of h's, not powi: the random walk's blocks stay the
+        // bit-identical h·h·h, h·h and h they have always been.
+        let scale = (0..power).fold(T::one(), |s, _| s * self.h);
+        let diagonal = SVector::<T, N>::from_fn(|c, _| self.posterior[c][(i, j)] * scale);
+        self.from_channels * SMatrix::from_diagonal(&diagonal) * self.from_channels.transpose()
+    }
+
     /// The steady-state posterior covariance of the random-walk filter in
-    /// physical coordinates, as the blocks (Π_PP, Π_Pd, Π_dd) of the 2N×2N
-    /// matrix over (P, d): each channel's normalized covariance scaled back
-    /// by h^(3 − i − j) and taken through T⁻¹.
+    /// physical coordinates, as the blocks [Π_PP, Π_Pd, Π_dd] of the 2N×2N
+    /// matrix over (P, d).
     pub(crate) fn steady_blocks(&self) -> [SMatrix<T, N, N>; 3] {
-        let h = self.h;
-        let scales = [h * h * h, h * h, h];
-        let entries = [(0, 0), (0, 1), (1, 1)];
-        core::array::from_fn(|b| {
-            let (i, j) = entries[b];
-            let diagonal = SVector::<T, N>::from_fn(|c, _| self.posterior[c][(i, j)] * scales[b]);
-            self.from_channels * SMatrix::from_diagonal(&diagonal) * self.from_channels.transpose()
-        })
+        [(0, 0), (0, 1), (1, 1)].map(|(i, j)| self.steady_block(i, j))
+    }
+
+    /// The steady-state posterior covariance of the integrated-random-walk
+    /// filter in physical coordinates, as the upper blocks
+    /// [Π_PP, Π_Pd, Π_Pr, Π_dd, Π_dr, Π_rr] of the 3N×3N matrix over
+    /// (P, d, r = ḋ).
+    pub(crate) fn integrated_steady_blocks(&self) -> [SMatrix<T, N, N>; 6] {
+        [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)].map(|(i, j)| self.steady_block(i, j))
     }
 
     /// The gains of one exact Kalman step over a period `h` from the

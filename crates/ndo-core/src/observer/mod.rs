@@ -32,4 +32,7 @@ pub use log::{LogRow, RowError};
 pub use method::{Method, UnknownMethod};
 pub use momentum::{Momentum, MomentumObserver, MomentumSample, MomentumState};
 pub use stability::{StabilityLimit, stability_limit};
-pub use tracking_kalman::{TrackingKalman, TrackingKalmanObserver, TrackingKalmanState};
+pub use tracking_kalman::{
+    IntegratedTrackingKalman, IntegratedTrackingKalmanObserver, IntegratedTrackingKalmanState,
+    TrackedCovariance, TrackingKalman, TrackingKalmanObserver, TrackingKalmanState,
+};
