@@ -69,12 +69,13 @@ pub use model::{
 pub use numerics::expm;
 pub use observer::{
     BasicObserver, Chen, ChenObserver, ChenSample, ChenState, DEFAULT_SAMPLE_TIME, Design,
-    DesignState, DisturbanceModel, DisturbanceObserver, FaultPolicy, Gain, Guard, Health, Kalman,
-    KalmanNoise, KalmanObserver, KalmanSample, KalmanState, LogRow, Method, Momentum,
+    DesignState, DisturbanceModel, DisturbanceObserver, FaultPolicy, Gain, Guard, Health,
+    IntegratedTrackingKalman, IntegratedTrackingKalmanObserver, IntegratedTrackingKalmanState,
+    Kalman, KalmanNoise, KalmanObserver, KalmanSample, KalmanState, LogRow, Method, Momentum,
     MomentumObserver, MomentumSample, MomentumState, Observer, ObserverState, PAPER_GAIN,
     PositionKalman, PositionKalmanObserver, PositionKalmanState, PositionSample, RowError, Sample,
-    StabilityLimit, TrackingKalman, TrackingKalmanObserver, TrackingKalmanState, UnknownMethod,
-    Update, stability_limit,
+    StabilityLimit, TrackedCovariance, TrackingKalman, TrackingKalmanObserver, TrackingKalmanState,
+    UnknownMethod, Update, stability_limit,
 };
 pub use scalar::Scalar;
 pub use two_link::{

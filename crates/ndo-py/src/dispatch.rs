@@ -5,7 +5,7 @@
 //! variant per supported (arm, N): the paper's two-link arm and serial chains
 //! of 1 to [`MAX_JOINTS`] joints. [`AnyObserver`] holds one variant per
 //! design (Chen's observer, the momentum observer, the Kalman filter with a
-//! fixed gain, per configuration, and measuring θ), each an [`OnArm`] over
+//! fixed gain, per configuration with either model, and measuring θ), each an [`OnArm`] over
 //! the same arms. `with_observer!` / `with_arm!` run the same code on
 //! whichever variant a value holds, with N as a constant, so that every
 //! method is written once. The list of joint counts is written once too, in
@@ -13,8 +13,9 @@
 //! [`AnyObserver`].
 
 use ndo_core::{
-    ChenObserver, Design, KalmanObserver, MomentumObserver, Observer, PositionKalmanObserver,
-    SerialArm, TrackingKalmanObserver, TwoLinkArm,
+    ChenObserver, Design, DisturbanceModel, IntegratedTrackingKalmanObserver, KalmanObserver,
+    MomentumObserver, Observer, PositionKalmanObserver, SerialArm, TrackingKalmanObserver,
+    TwoLinkArm,
 };
 
 use crate::errors::{NdoResult, parameter};
@@ -246,8 +247,10 @@ pub enum AnyObserver {
     Momentum(on_every_arm!(MomentumObserver)),
     /// The Kalman filter with its fixed gain.
     Kalman(on_every_arm!(KalmanObserver)),
-    /// The Kalman filter per configuration.
+    /// The Kalman filter per configuration, random walk.
     Tracking(on_every_arm!(TrackingKalmanObserver)),
+    /// The Kalman filter per configuration, integrated random walk.
+    IntegratedTracking(on_every_arm!(IntegratedTrackingKalmanObserver)),
     /// The Kalman filter measuring θ as well as θ̇.
     Position(on_every_arm!(PositionKalmanObserver)),
 }
@@ -256,6 +259,7 @@ wrap_every_arm!(Chen, ChenObserver);
 wrap_every_arm!(Momentum, MomentumObserver);
 wrap_every_arm!(Kalman, KalmanObserver);
 wrap_every_arm!(Tracking, TrackingKalmanObserver);
+wrap_every_arm!(IntegratedTracking, IntegratedTrackingKalmanObserver);
 wrap_every_arm!(Position, PositionKalmanObserver);
 
 /// `with_observer!(value, o, N => body)`: `body` with `o` bound to the
@@ -274,6 +278,9 @@ macro_rules! with_observer {
                 $crate::dispatch::with_on_arm!(x, $o, $n => $body)
             }
             $crate::dispatch::AnyObserver::Tracking(x) => {
+                $crate::dispatch::with_on_arm!(x, $o, $n => $body)
+            }
+            $crate::dispatch::AnyObserver::IntegratedTracking(x) => {
                 $crate::dispatch::with_on_arm!(x, $o, $n => $body)
             }
             $crate::dispatch::AnyObserver::Position(x) => {
@@ -361,9 +368,10 @@ impl AnyObserver {
         match self {
             AnyObserver::Chen(_) => "chen",
             AnyObserver::Momentum(_) => "momentum",
-            AnyObserver::Kalman(_) | AnyObserver::Tracking(_) | AnyObserver::Position(_) => {
-                "kalman"
-            }
+            AnyObserver::Kalman(_)
+            | AnyObserver::Tracking(_)
+            | AnyObserver::IntegratedTracking(_)
+            | AnyObserver::Position(_) => "kalman",
         }
     }
 
@@ -397,10 +405,19 @@ impl AnyObserver {
         kalman: &KalmanSettings<'_, '_>,
         settings: &ObserverSettings<'_, '_>,
     ) -> NdoResult<Self> {
-        with_arm!(arm, a, N => Ok(match kalman.position_noise {
-            Some(q) => settings.position_kalman(a, kalman, q)?.into(),
-            None if kalman.per_configuration => settings.tracking_kalman(a, kalman)?.into(),
-            None => settings.kalman(a, kalman)?.into(),
+        let integrated = kalman.model == DisturbanceModel::IntegratedRandomWalk;
+        with_arm!(arm, a, N => Ok(match (kalman.position_noise, kalman.per_configuration) {
+            (Some(q), _) => settings.position_kalman(a, kalman, q)?.into(),
+            (None, true) if integrated => {
+                let o: IntegratedTrackingKalmanObserver<f64, _, N> =
+                    settings.tracking_kalman(a, kalman)?;
+                o.into()
+            }
+            (None, true) => {
+                let o: TrackingKalmanObserver<f64, _, N> = settings.tracking_kalman(a, kalman)?;
+                o.into()
+            }
+            (None, false) => settings.kalman(a, kalman)?.into(),
         }))
     }
 }

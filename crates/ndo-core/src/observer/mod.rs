@@ -36,4 +36,7 @@ pub use position_kalman::{
     PositionKalman, PositionKalmanObserver, PositionKalmanState, PositionSample,
 };
 pub use stability::{StabilityLimit, stability_limit};
-pub use tracking_kalman::{TrackingKalman, TrackingKalmanObserver, TrackingKalmanState};
+pub use tracking_kalman::{
+    IntegratedTrackingKalman, IntegratedTrackingKalmanObserver, IntegratedTrackingKalmanState,
+    TrackedCovariance, TrackingKalman, TrackingKalmanObserver, TrackingKalmanState,
+};
