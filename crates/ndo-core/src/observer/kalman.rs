@@ -9,6 +9,7 @@ use crate::error::{
     Error, check_ceiling, check_input, check_sample_time, require_each, require_positive,
 };
 use crate::model::Arm;
+use crate::numerics::integrator_chain::{chain_process_noise, chain_transition};
 use crate::numerics::riccati::filter_riccati;
 use crate::numerics::symmetric_eigen::symmetric_eigen;
 use crate::observer::design::held_sample_state;
@@ -260,39 +261,18 @@ struct KalmanGains<T: Scalar, const N: usize> {
     rate: SVector<T, N>,
 }
 
-/// Φ over a period ρ h in the coordinates normalized by h.
+/// Φ over a period ρ h in the coordinates normalized by h (the random
+/// walk's unused third state stays apart).
 fn transition<T: Scalar>(model: DisturbanceModel, rho: T) -> Matrix3<T> {
-    let mut a = Matrix3::identity();
-    a[(0, 1)] = rho;
-    if model == DisturbanceModel::IntegratedRandomWalk {
-        a[(0, 2)] = rho * rho * T::of(0.5);
-        a[(1, 2)] = rho;
-    }
-    a
+    chain_transition(model.order() as usize, rho)
 }
 
 /// Van Loan's Q over a period ρ h for a unit intensity, in the coordinates
-/// normalized by h and over h^(2m−1): c_ij ρ^(2m−1−i−j).
+/// normalized by h and over h^(2m−1): for the random walk
+/// [[ρ³/3, ρ²/2], [ρ²/2, ρ]], for the integrated random walk
+/// [[ρ⁵/20, ρ⁴/8, ρ³/6], [ρ⁴/8, ρ³/3, ρ²/2], [ρ³/6, ρ²/2, ρ]].
 fn process_noise<T: Scalar>(model: DisturbanceModel, rho: T) -> Matrix3<T> {
-    let p = |k: i32| rho.powi(k);
-    let mut q = Matrix3::zeros();
-    match model {
-        DisturbanceModel::RandomWalk => {
-            q[(0, 0)] = p(3) / T::of(3.0);
-            q[(0, 1)] = p(2) * T::of(0.5);
-            q[(1, 1)] = p(1);
-        }
-        DisturbanceModel::IntegratedRandomWalk => {
-            q[(0, 0)] = p(5) / T::of(20.0);
-            q[(0, 1)] = p(4) / T::of(8.0);
-            q[(0, 2)] = p(3) / T::of(6.0);
-            q[(1, 1)] = p(3) / T::of(3.0);
-            q[(1, 2)] = p(2) * T::of(0.5);
-            q[(2, 2)] = p(1);
-        }
-    }
-    q.fill_lower_triangle_with_upper_triangle();
-    q
+    chain_process_noise(model.order() as usize, rho)
 }
 
 /// The gain (normalized) of one update whose prior covariance is `prior`,

@@ -10,6 +10,7 @@ use crate::error::{
     Error, check_ceiling, check_input, check_sample_time, require_each, require_positive,
 };
 use crate::model::Arm;
+use crate::numerics::integrator_chain::{chain_process_noise, chain_transition};
 use crate::numerics::riccati::measured_riccati;
 use crate::observer::design::held_sample_state;
 use crate::observer::kalman::check_covariance;
@@ -197,38 +198,16 @@ fn chain(model: DisturbanceModel) -> usize {
     }
 }
 
-fn factorial<T: Scalar>(k: usize) -> T {
-    (1..=k).fold(T::one(), |f, i| f * T::of(i as f64))
-}
-
 /// Φ over a period ρ h, normalized coordinates (the unused fourth state of
 /// the random walk stays apart, unmoved).
 fn transition<T: Scalar>(model: DisturbanceModel, rho: T) -> Matrix4<T> {
-    let m = chain(model);
-    Matrix4::from_fn(|r, c| {
-        if r == c {
-            T::one()
-        } else if c > r && c < m {
-            rho.powi((c - r) as i32) / factorial(c - r)
-        } else {
-            T::zero()
-        }
-    })
+    chain_transition(chain(model), rho)
 }
 
 /// Van Loan's Q over a period ρ h for a unit intensity, normalized
 /// coordinates, over h^(2m−1).
 fn process_noise<T: Scalar>(model: DisturbanceModel, rho: T) -> Matrix4<T> {
-    let m = chain(model);
-    Matrix4::from_fn(|i, j| {
-        if i < m && j < m {
-            let p = 2 * m - 1 - i - j;
-            rho.powi(p as i32)
-                / (T::of(p as f64) * factorial::<T>(m - 1 - i) * factorial::<T>(m - 1 - j))
-        } else {
-            T::zero()
-        }
-    })
+    chain_process_noise(chain(model), rho)
 }
 
 /// The normalized gain of one update from the prior covariance `prior`
@@ -584,28 +563,6 @@ mod tests {
             1e-3,
         )
         .unwrap()
-    }
-
-    /// The closed forms against Van Loan's integral evaluated by quadrature:
-    /// Q = ∫₀^ρ Φ(s) e_m e_mᵀ Φ(s)ᵀ ds.
-    #[test]
-    fn the_process_noise_is_the_integral_of_the_chain() {
-        for model in DisturbanceModel::ALL {
-            let m = chain(model);
-            let rho = 0.7;
-            let mut integral = Matrix4::<f64>::zeros();
-            let steps = 20_000;
-            for s in 0..steps {
-                let t = (s as f64 + 0.5) * rho / steps as f64;
-                let column = transition(model, t).column(m - 1).clone_owned();
-                integral += column * column.transpose() * (rho / steps as f64);
-            }
-            let closed = process_noise(model, rho);
-            assert!(
-                (integral - closed).abs().max() < 1e-9,
-                "{model:?}: {integral} against {closed}"
-            );
-        }
     }
 
     #[test]
