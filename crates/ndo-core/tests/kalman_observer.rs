@@ -9,6 +9,10 @@
 mod panda;
 #[path = "common/plant.rs"]
 mod plant;
+#[path = "common/swing.rs"]
+mod swing;
+
+use swing::{constant, start};
 
 use ndo_core::nalgebra::{SMatrix, SVector, Vector1, Vector3};
 use ndo_core::{
@@ -25,29 +29,6 @@ fn noise(model: DisturbanceModel, velocity: f64, rate: f64) -> KalmanNoise<f64, 
         disturbance_rate: SVector::repeat(rate),
         model,
     }
-}
-
-fn start() -> SVector<f64, N> {
-    SVector::<f64, N>::from_fn(|i, _| 0.4 * (i as f64).sin() - if i == 3 { 1.5 } else { 0.0 })
-}
-
-/// A PD controller with gravity compensation tracking a swing of every joint,
-/// plus `extra` N·m on joint 1 from t = 0.3 s on.
-fn control(
-    arm: &SerialArm<f64, N>,
-    t: f64,
-    q: &SVector<f64, N>,
-    dq: &SVector<f64, N>,
-    extra: f64,
-) -> SVector<f64, N> {
-    let reference = SVector::<f64, N>::from_fn(|i, _| {
-        0.4 * (3.0 * t + i as f64).sin() - if i == 3 { 1.5 } else { 0.0 }
-    });
-    let mut u = Arm::gravity(arm, q) + (reference - q) * 80.0 - dq * 12.0;
-    if t >= 0.3 {
-        u[1] += extra;
-    }
-    u
 }
 
 /// Runs the filter on the simulated arm (no measurement noise) with the
@@ -67,7 +48,7 @@ fn run(
     let mut worst: f64 = 0.0;
     observer.step(q, dq, SVector::zeros()).unwrap();
     for &h in periods {
-        let u = control(&arm, t, &q, &dq, extra);
+        let u = swing::control(&arm, t, &q, &dq, 0.3, extra);
         for s in 0..SUBSTEPS {
             // The disturbance held over each substep.
             let ds = d(t + (s as f64 + 0.5) * h / SUBSTEPS as f64);
@@ -91,10 +72,6 @@ fn filter(model: DisturbanceModel, rate: f64) -> KalmanObserver<f64, SerialArm<f
     let arm = panda::panda::<f64>();
     let reference = arm.reference_configuration();
     KalmanObserver::kalman(arm, noise(model, 1e-3, rate), reference, 1e-3).unwrap()
-}
-
-fn constant() -> SVector<f64, N> {
-    SVector::from([0.8, -0.5, 0.3, 0.6, -0.2, 0.1, 0.05])
 }
 
 #[test]
@@ -283,7 +260,7 @@ fn tracking_the_configuration_converges_on_the_arm_and_round_trips() {
     let mut worst: f64 = 0.0;
     for i in 0..1500 {
         let t = i as f64 * 1e-3;
-        let u = control(&arm, t, &q, &dq, 25.0);
+        let u = swing::control(&arm, t, &q, &dq, 0.3, 25.0);
         for _ in 0..SUBSTEPS {
             (q, dq) = plant::rk4(&arm, &q, &dq, &u, &constant(), 1e-3 / SUBSTEPS as f64);
         }
@@ -448,7 +425,7 @@ fn the_integrated_tracking_filter_follows_a_ramp_on_the_arm_through_irregular_pe
     let mut worst: f64 = 0.0;
     for i in 0..1500 {
         let h = 1e-3 * (0.3 + 1.4 * (i as f64 * 0.618_034).fract());
-        let u = control(&arm, t, &q, &dq, 25.0);
+        let u = swing::control(&arm, t, &q, &dq, 0.3, 25.0);
         for s in 0..SUBSTEPS {
             let ds = ramp(t + (s as f64 + 0.5) * h / SUBSTEPS as f64);
             (q, dq) = plant::rk4(&arm, &q, &dq, &u, &ds, h / SUBSTEPS as f64);

@@ -7,38 +7,15 @@
 mod panda;
 #[path = "common/plant.rs"]
 mod plant;
+#[path = "common/swing.rs"]
+mod swing;
 
+use ndo_core::MomentumObserver;
 use ndo_core::nalgebra::SVector;
-use ndo_core::{Arm, MomentumObserver, SerialArm};
 
 const N: usize = 7;
 /// Plant substeps per observer sample.
 const SUBSTEPS: usize = 20;
-
-/// The constant disturbance of every run, N·m.
-fn disturbance() -> SVector<f64, N> {
-    SVector::from([0.8, -0.5, 0.3, 0.6, -0.2, 0.1, 0.05])
-}
-
-/// A PD controller with gravity compensation tracking a swing of every joint,
-/// plus `extra` N·m on joint 1 from `t_step` s on, held over each period.
-fn control(
-    arm: &SerialArm<f64, N>,
-    t: f64,
-    q: &SVector<f64, N>,
-    dq: &SVector<f64, N>,
-    t_step: f64,
-    extra: f64,
-) -> SVector<f64, N> {
-    let reference = SVector::<f64, N>::from_fn(|i, _| {
-        0.4 * (3.0 * t + i as f64).sin() - if i == 3 { 1.5 } else { 0.0 }
-    });
-    let mut u = Arm::gravity(arm, q) + (reference - q) * 80.0 - dq * 12.0;
-    if t >= t_step {
-        u[1] += extra;
-    }
-    u
-}
 
 /// One run: the samples' periods (s), the observer's rate c, and the worst
 /// |e_k − e^(−c t_k) d|∞ over the run, with e = d − d̂ and d̂ = 0 at the
@@ -56,16 +33,15 @@ fn run_rates(
     extra: f64,
 ) -> (f64, SVector<f64, N>) {
     let arm = panda::panda::<f64>();
-    let d = disturbance();
+    let d = swing::constant();
     let mut obs = MomentumObserver::momentum_per_joint(arm.clone(), rates, 1e-3).unwrap();
-    let mut q =
-        SVector::<f64, N>::from_fn(|i, _| 0.4 * (i as f64).sin() - if i == 3 { 1.5 } else { 0.0 });
+    let mut q = swing::start();
     let mut dq = SVector::<f64, N>::zeros();
     let mut t = 0.0;
     let mut worst: f64 = 0.0;
     let mut estimate = obs.step(q, dq, SVector::zeros()).unwrap();
     for &h in periods {
-        let u = control(&arm, t, &q, &dq, t_step, extra);
+        let u = swing::control(&arm, t, &q, &dq, t_step, extra);
         for _ in 0..SUBSTEPS {
             (q, dq) = plant::rk4(&arm, &q, &dq, &u, &d, h / SUBSTEPS as f64);
         }
@@ -92,7 +68,7 @@ fn the_error_decays_as_exp_minus_ct_for_a_constant_disturbance() {
         assert!(worst < 5e-5, "c = {c}: |e − e^(−ct) d| up to {worst:.2e}");
         if c >= 50.0 {
             assert!(
-                (estimate - disturbance()).amax() < 5e-5,
+                (estimate - swing::constant()).amax() < 5e-5,
                 "c = {c}: {estimate}"
             );
         }
@@ -108,7 +84,7 @@ fn it_is_stable_for_every_c_h() {
         let (worst, estimate) = run(c, &periods, f64::INFINITY, 0.0);
         assert!(worst < 5e-5, "c = {c}: {worst:.2e}");
         assert!(
-            (estimate - disturbance()).amax() < 5e-5,
+            (estimate - swing::constant()).amax() < 5e-5,
             "c = {c}: {estimate}"
         );
     }

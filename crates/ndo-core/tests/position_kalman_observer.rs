@@ -8,6 +8,10 @@
 mod panda;
 #[path = "common/plant.rs"]
 mod plant;
+#[path = "common/swing.rs"]
+mod swing;
+
+use swing::{constant, start};
 
 use ndo_core::nalgebra::SVector;
 use ndo_core::{Arm, DisturbanceModel, KalmanNoise, PositionKalmanObserver, SerialArm};
@@ -32,32 +36,6 @@ fn filter(model: DisturbanceModel, rate: f64) -> Filter {
     Filter::position_kalman(arm, noise, SVector::repeat(1e-6), reference, 1e-3).unwrap()
 }
 
-fn start() -> SVector<f64, N> {
-    SVector::<f64, N>::from_fn(|i, _| 0.4 * (i as f64).sin() - if i == 3 { 1.5 } else { 0.0 })
-}
-
-fn constant() -> SVector<f64, N> {
-    SVector::from([0.8, -0.5, 0.3, 0.6, -0.2, 0.1, 0.05])
-}
-
-/// PD with gravity compensation tracking a swing of every joint, plus
-/// 25 N·m on joint 1 from t = 0.3 s on.
-fn control(
-    arm: &SerialArm<f64, N>,
-    t: f64,
-    q: &SVector<f64, N>,
-    dq: &SVector<f64, N>,
-) -> SVector<f64, N> {
-    let reference = SVector::<f64, N>::from_fn(|i, _| {
-        0.4 * (3.0 * t + i as f64).sin() - if i == 3 { 1.5 } else { 0.0 }
-    });
-    let mut u = Arm::gravity(arm, q) + (reference - q) * 80.0 - dq * 12.0;
-    if t >= 0.3 {
-        u[1] += 25.0;
-    }
-    u
-}
-
 /// The worst |d − d̂|∞ after `settle` seconds on the simulated arm under the
 /// constant disturbance (no measurement noise), over `periods`.
 fn worst_error(observer: &mut Filter, periods: &[f64], settle: f64) -> f64 {
@@ -67,7 +45,7 @@ fn worst_error(observer: &mut Filter, periods: &[f64], settle: f64) -> f64 {
     let mut worst: f64 = 0.0;
     observer.step(q, dq, SVector::zeros()).unwrap();
     for &h in periods {
-        let u = control(&arm, t, &q, &dq);
+        let u = swing::control(&arm, t, &q, &dq, 0.3, 25.0);
         for _ in 0..SUBSTEPS {
             (q, dq) = plant::rk4(&arm, &q, &dq, &u, &constant(), h / SUBSTEPS as f64);
         }
