@@ -1,0 +1,382 @@
+"""Identify an arm's base parameters and joint friction from a log (docs/identification.md).
+
+The momentum-integral form
+--------------------------
+With P = M(q) q̇ the generalized momentum and β = g(q) − Cᵀ(q, q̇) q̇, the
+dynamics M q̈ + C q̇ + g = u + d are Ṗ = u + d − β (docs/theory.md §8), and with
+d = −F(q̇) on a free-motion log (friction alone), over a window [t_a, t_b]
+
+    P(t_b) − P(t_a) + ∫ β dt + ∫ F(q̇) dt = ∫ u dt.
+
+P, β and F are linear in the parameters, P = Y_P π, β = Y_β π, F = Φ_F φ
+(the arm's ``momentum_regressor`` and ``ndo.friction_model``), so each window
+gives one linear equation per joint:
+
+    [Y_P(t_b) − Y_P(t_a) + ∫ Y_β dt,  ∫ Φ_F dt] [π; φ] = ∫ u dt
+
+It needs θ and θ̇ only: no q̈, so no differentiated noise, and no filter whose
+cutoff must be tuned to the motion (the filtered form needs both). u is held
+over each period, so ∫ u dt = Σ h_k u_k is exact; the other integrals use the
+trapezoid on the samples, an O(h²) error. Adjacent windows share their
+endpoints, so the noise in P does not accumulate along the log.
+
+The fit
+-------
+Only base parameters are fitted (``ndo.base_parameters``). A base parameter
+whose column the log leaves (nearly) a combination of the others is not
+excited by this log: it is held at the prior model's value and reported.
+The rest are fitted by weighted least squares (Gautier's): ordinary least
+squares first, then each joint's equations weighted by the inverse of that
+joint's residual standard deviation, which also gives the standard errors.
+The condition number is that of the weighted regressor with its columns
+scaled to unit norm (independent of the parameters' units).
+
+Physical consistency
+--------------------
+The full parameters keep the prior's values for the parameters that regroup
+into others and solve the rest from the base parameters. The identified arm
+is then built and checked like any arm (each body physically consistent, M(q)
+positive definite at the configurations sampled over the joint limits; for
+the two-link arm, J(θ) positive definite for every θ). If it fails, the
+identification is refused (``IdentificationError``): projecting onto the
+consistent set would hide that the log or the model is wrong.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import ndo
+from ndo import friction_model
+from ndo.base_parameters import BaseParameters
+from ndo.friction_model import JointFriction
+
+#: Default window of the momentum integral, s.
+DEFAULT_WINDOW = 0.05
+#: A base parameter is not excited by the log when its scaled column's
+#: distance from the span of the others is below this (1/√VIF).
+EXCITATION_TOLERANCE = 1e-4
+#: Random states for the base parameters (per joint of the arm).
+STATES_PER_JOINT = 60
+#: Windows whose regressor is built at once (bounds the memory).
+WINDOWS_PER_CHUNK = 256
+
+
+class IdentificationError(ndo.NdoError):
+    """The log cannot give an arm ndo can use (too short, or the identified
+    parameters are not physically consistent)."""
+
+
+@dataclass(frozen=True)
+class Identification:
+    """What ``identify`` found.
+
+    arm: the identified arm (same class, joints and limits as the prior).
+    friction: the identified joint friction (F, with d = −F).
+    base: the base parameters (inertial and friction together).
+    values: the base parameters' values (B,), the prior's where not excited.
+    standard_errors: their standard errors (B,); NaN where not excited.
+    excited: (B,) whether the log excites each base parameter.
+    condition_number: of the weighted, column-scaled regressor of the excited ones.
+    residual: per joint, the RMS residual of the window equations, N·m·s.
+    relative_residual: per joint, that over the RMS of ∫ u dt.
+    windows: the number of windows (each gives one equation per joint).
+    window: their length, s.
+    prior_values: the prior model's base parameters (B,).
+    """
+
+    arm: ndo.Arm
+    friction: JointFriction
+    base: BaseParameters
+    values: np.ndarray
+    standard_errors: np.ndarray
+    excited: np.ndarray
+    condition_number: float
+    residual: np.ndarray
+    relative_residual: np.ndarray
+    windows: int
+    window: float
+    prior_values: np.ndarray
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def names(self) -> list[str]:
+        """Each base parameter as its combination of the full parameters."""
+        return [self.base.describe(b) for b in range(self.base.count)]
+
+    @property
+    def not_excited(self) -> list[str]:
+        """The base parameters this log does not excite (held at the prior)."""
+        return [n for n, e in zip(self.names, self.excited, strict=True) if not e]
+
+    def report(self) -> str:
+        """The identification as text: fit, conditioning and every base parameter."""
+        n = self.arm.dof
+        lines = [
+            f"identified {type(self.arm).__name__} ({n} joints) from {self.windows} windows "
+            f"of {self.window:g} s (momentum-integral form)",
+            f"condition number (weighted, columns scaled): {self.condition_number:.4g}",
+            "fit residual per joint (RMS of the window equations, and relative to ∫u dt): "
+            + ", ".join(
+                f"{i + 1}: {r:.3g} N·m·s ({100 * rr:.2g} %)"
+                for i, (r, rr) in enumerate(zip(self.residual, self.relative_residual, strict=True))
+            ),
+            f"{self.base.count} base parameters ({int(self.excited.sum())} excited by this log):",
+        ]
+        width = max(len(name) for name in self.names)
+        for name, v, s, e, p in zip(
+            self.names,
+            self.values,
+            self.standard_errors,
+            self.excited,
+            self.prior_values,
+            strict=True,
+        ):
+            if e:
+                rel = f"{100 * s / abs(v):.2g} %" if v != 0 else "inf"
+                lines.append(f"  {name:<{width}}  {v: .6g}  ± {s:.2g}  ({rel})")
+            else:
+                lines.append(f"  {name:<{width}}  {p: .6g}  not excited: the prior's value")
+        missing = self.base.unidentifiable()
+        if missing:
+            lines.append("not identifiable from any motion: " + ", ".join(missing))
+        f = self.friction
+        lines.append("friction F(q̇) = coulomb sign(q̇) + viscous q̇ + offset (d = −F):")
+        for i in range(n):
+            lines.append(
+                f"  joint {i + 1}: coulomb {f.coulomb[i]:.4g} N·m, viscous {f.viscous[i]:.4g} "
+                f"N·m·s/rad, offset {f.offset[i]:.4g} N·m"
+            )
+        lines.extend(self.notes)
+        return "\n".join(lines)
+
+
+def joint_space_states(
+    arm: ndo.Arm, count: int, seed: int = 0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Random (q, q̇, q̈), each (count, N): q uniform within the joint limits
+    (±π where a joint has none), q̇ and q̈ normal."""
+    rng = np.random.default_rng(seed)
+    n = arm.dof
+    lower, upper = np.full(n, -np.pi), np.full(n, np.pi)
+    if isinstance(arm, ndo.SerialArm):
+        limits = np.asarray(arm.limits)
+        finite = np.isfinite(limits[:, 0]) & np.isfinite(limits[:, 1])
+        lower[finite], upper[finite] = limits[finite, 0], limits[finite, 1]
+    q = rng.uniform(lower, upper, size=(count, n))
+    return q, rng.normal(size=(count, n)), rng.normal(size=(count, n))
+
+
+def base_parameters(arm: ndo.Arm, seed: int = 0) -> BaseParameters:
+    """The base parameters of the arm's inertial parameters with joint friction
+    (Coulomb, viscous and offset per joint), from random states."""
+    n = arm.dof
+    names = [*arm.parameter_names, *friction_model.term_names(n)]
+
+    def regressor(q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        return np.concatenate([arm.regressor(q, dq, ddq), friction_model.columns(dq)], axis=2)
+
+    return BaseParameters.of(regressor, names, joint_space_states(arm, STATES_PER_JOINT * n, seed))
+
+
+def _window_equations(
+    arm: ndo.Arm,
+    t: np.ndarray,
+    theta: np.ndarray,
+    dtheta: np.ndarray,
+    u: np.ndarray,
+    ends: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The momentum-integral equations of the windows [ends[w], ends[w + 1]]:
+    the regressor (W, N, P + 3N) and ∫ u dt (W, N)."""
+    h = np.diff(t)
+    first, last = ends[0], ends[-1]
+    # Cumulative trapezoid integrals from the first sample, over what is needed.
+    span = slice(first, last + 1)
+    _, y_beta = arm.momentum_regressor(theta[span], dtheta[span])
+    phi = np.concatenate([y_beta, friction_model.columns(dtheta[span])], axis=2)
+    steps = h[first:last]
+    trapezoid = 0.5 * steps[:, None, None] * (phi[:-1] + phi[1:])
+    integral = np.concatenate([np.zeros((1, *phi.shape[1:])), np.cumsum(trapezoid, axis=0)])
+    impulse = np.concatenate(
+        [np.zeros((1, u.shape[1])), np.cumsum(steps[:, None] * u[first:last], axis=0)]
+    )
+    local = ends - first
+    y_p, _ = arm.momentum_regressor(theta[ends], dtheta[ends])
+    rows = np.diff(integral[local], axis=0)
+    rows[:, :, : y_p.shape[2]] += np.diff(y_p, axis=0)
+    return rows, np.diff(impulse[local], axis=0)
+
+
+def _excited(scaled: np.ndarray, tolerance: float) -> np.ndarray:
+    """Which columns of a column-scaled regressor to fit: the least independent
+    one (smallest distance from the span of the others) is dropped while it is
+    below the tolerance."""
+    keep = np.ones(scaled.shape[1], dtype=bool)
+    gram = scaled.T @ scaled
+    while keep.any():
+        idx = np.flatnonzero(keep)
+        try:
+            inverse = np.linalg.inv(gram[np.ix_(idx, idx)])
+            distance = 1.0 / np.sqrt(np.maximum(np.diag(inverse), 0.0))
+        except np.linalg.LinAlgError:
+            distance = np.zeros(idx.size)
+        worst = int(np.argmin(distance))
+        if distance[worst] >= tolerance:
+            break
+        keep[idx[worst]] = False
+    return keep
+
+
+def _check_log(theta: np.ndarray, dtheta: np.ndarray, u: np.ndarray, t: np.ndarray, n: int) -> None:
+    for name, a in (("theta", theta), ("dtheta", dtheta), ("u", u)):
+        if a.ndim != 2 or a.shape[1] != n:
+            raise IdentificationError(f"{name}: shape {a.shape} is not (T, {n})")
+        if a.shape[0] != t.shape[0]:
+            raise IdentificationError(f"{name}: {a.shape[0]} rows, but t has {t.shape[0]}")
+        bad = np.argwhere(~np.isfinite(a))
+        if bad.size:
+            r, c = bad[0]
+            raise IdentificationError(f"{name}[{r}, {c}] = {a[r, c]} is not finite")
+    if t.ndim != 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise IdentificationError("t: must be finite and increase strictly")
+
+
+def identify(
+    arm: ndo.Arm,
+    theta: Sequence | np.ndarray,
+    dtheta: Sequence | np.ndarray,
+    u: Sequence | np.ndarray,
+    *,
+    t: Sequence | np.ndarray | None = None,
+    dt: float | None = None,
+    window: float = DEFAULT_WINDOW,
+    prior_friction: JointFriction | None = None,
+    weighted: bool = True,
+    excitation_tolerance: float = EXCITATION_TOLERANCE,
+) -> Identification:
+    """Identify the base parameters and joint friction of `arm` from a log.
+
+    arm: the prior model: its kinematics are taken as exact, its inertial
+      parameters are kept where the log cannot tell them (not excited, or
+      regrouped into others).
+    theta, dtheta, u: time-first (T, N) arrays; row k's u acts from t_k to
+      t_{k+1}, as everywhere in ndo. The log should be free motion: d is
+      friction alone (a contact or a payload the model lacks goes into the
+      parameters).
+    t: sample times (T,), s; or dt, the sample period of a uniform log.
+    window: the momentum integral's window, s.
+    prior_friction: kept for friction parameters the log does not excite
+      (default: none).
+    weighted: Gautier's per-joint weighting (else ordinary least squares).
+    """
+    n = arm.dof
+    theta, dtheta, u = (np.asarray(a, dtype=np.float64) for a in (theta, dtheta, u))
+    if t is None:
+        if dt is None or not dt > 0:
+            raise IdentificationError(f"dt: {dt!r}; give t or a dt > 0")
+        t = dt * np.arange(theta.shape[0], dtype=np.float64)
+    t = np.asarray(t, dtype=np.float64)
+    _check_log(theta, dtheta, u, t, n)
+    if not window > 0:
+        raise IdentificationError(f"window: {window!r} must be > 0")
+    h = float(np.median(np.diff(t)))
+    per_window = max(1, round(window / h))
+    count = (t.size - 1) // per_window
+    base = base_parameters(arm)
+    if count * n < 2 * base.count:
+        raise IdentificationError(
+            f"the log gives {count} windows of {per_window} samples, {count * n} equations "
+            f"for {base.count} base parameters: it must be at least twice as long"
+        )
+    rows, rhs = [], []
+    ends = np.arange(count + 1) * per_window
+    for w in range(0, count, WINDOWS_PER_CHUNK):
+        chunk = ends[w : w + WINDOWS_PER_CHUNK + 1]
+        r, y = _window_equations(arm, t, theta, dtheta, u, chunk)
+        rows.append(base.columns(r))
+        rhs.append(y)
+    a = np.concatenate(rows)  # (W, N, B)
+    y = np.concatenate(rhs)  # (W, N)
+
+    prior_full = np.concatenate(
+        [
+            np.asarray(arm.parameters, dtype=np.float64),
+            prior_friction.parameters() if prior_friction is not None else np.zeros(3 * n),
+        ]
+    )
+    prior_values = base.base(prior_full)
+    stacked = a.reshape(-1, base.count)
+    norms = np.linalg.norm(stacked, axis=0)
+    norms[norms == 0.0] = 1.0
+    excited = _excited(stacked / norms, excitation_tolerance)
+    fixed = ~excited
+    target = y - a[:, :, fixed] @ prior_values[fixed]
+    free = a[:, :, excited]
+
+    weights = np.ones(n)
+    estimate = _solve(free, target, weights)
+    if weighted:
+        residual = target - free @ estimate
+        sigma = np.sqrt(np.mean(residual**2, axis=0))
+        weights = np.where(sigma > 0, 1.0 / np.where(sigma > 0, sigma, 1.0), 1.0)
+        estimate = _solve(free, target, weights)
+    wa = (free * weights[None, :, None]).reshape(-1, free.shape[2])
+    wy = (target * weights[None, :]).reshape(-1)
+    residual_w = wy - wa @ estimate
+    dof_left = max(wa.shape[0] - wa.shape[1], 1)
+    s2 = float(residual_w @ residual_w) / dof_left
+    wn = np.linalg.norm(wa, axis=0)
+    wn[wn == 0.0] = 1.0
+    scaled = wa / wn
+    singular = np.linalg.svd(scaled, compute_uv=False)
+    condition = float(singular[0] / singular[-1]) if singular[-1] > 0 else np.inf
+    covariance = s2 * np.linalg.pinv(wa.T @ wa)
+
+    values = prior_values.copy()
+    values[excited] = estimate
+    errors = np.full(base.count, np.nan)
+    errors[excited] = np.sqrt(np.maximum(np.diag(covariance), 0.0))
+    residual = y - a @ values
+    rms = np.sqrt(np.mean(residual**2, axis=0))
+    scale = np.sqrt(np.mean(y**2, axis=0))
+    relative = np.where(scale > 0, rms / np.where(scale > 0, scale, 1.0), np.inf)
+
+    full = base.full(values, prior_full)
+    p = len(arm.parameter_names)
+    try:
+        identified = arm.with_parameters(full[:p])
+    except ndo.NdoError as err:
+        raise IdentificationError(
+            f"the identified parameters do not make a physically consistent arm ({err}); "
+            "refused rather than projected. A longer or richer excitation (ndo excite) or a "
+            "closer prior usually fixes it"
+        ) from err
+    friction = JointFriction.from_parameters(full[p:], n)
+    return Identification(
+        arm=identified,
+        friction=friction,
+        base=base,
+        values=values,
+        standard_errors=errors,
+        excited=excited,
+        condition_number=condition,
+        residual=rms,
+        relative_residual=relative,
+        windows=count,
+        window=per_window * h,
+        prior_values=prior_values,
+    )
+
+
+def _solve(a: np.ndarray, y: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """Least squares of the (W, N, B) equations with joint i's rows times weights[i]."""
+    wa = (a * weights[None, :, None]).reshape(-1, a.shape[2])
+    wy = (y * weights[None, :]).reshape(-1)
+    norms = np.linalg.norm(wa, axis=0)
+    norms[norms == 0.0] = 1.0
+    x, *_ = np.linalg.lstsq(wa / norms, wy, rcond=None)
+    return x / norms
