@@ -51,6 +51,7 @@ from ndo._ndo import (
 )
 from ndo.auto import Choice as ObserverChoice
 from ndo.auto import choose as choose_observer
+from ndo.identification import Identification, IdentificationError, identify
 from ndo.noise import NoiseLevel, noise_level
 
 __all__ = [
@@ -65,6 +66,8 @@ __all__ = [
     "ConcurrentUseError",
     "CoulombViscous",
     "Health",
+    "Identification",
+    "IdentificationError",
     "InputError",
     "LoadStep",
     "NdoError",
@@ -89,6 +92,7 @@ __all__ = [
     "design_gain",
     "estimate_error",
     "gain_for_rate",
+    "identify",
     "lyapunov",
     "lyapunov_rate",
     "noise_level",

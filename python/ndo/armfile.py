@@ -37,6 +37,11 @@ g2 = 0.0         # optional
 # velocity = 2.0                # rad/s or m/s
 # effort = 80.0                 # N·m or N
 
+[friction]       # optional: joint friction F(q̇) = coulomb sign(q̇) + viscous q̇ + offset,
+coulomb = [0.05, 0.02]  #   which acts as d = −F; one number for every joint or one per joint.
+viscous = [0.02, 0.015] #   ndo identify writes it; ndo estimate --subtract-friction uses it
+offset = 0.0            #   (any key left out is 0)
+
 [observer]       # optional; the flags of the same names override it
 observer = "chen"       # or "momentum" (p = c M(q) dtheta), "kalman" or "auto" (tuned on the log)
 c = 50.0
@@ -65,6 +70,8 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10
@@ -72,6 +79,7 @@ except ModuleNotFoundError:  # Python 3.10
 
 import ndo
 from ndo.errors import FileError, OptionError, not_utf8
+from ndo.friction_model import JointFriction
 from ndo.joints import joint_count, joints_text
 
 ARM_KEYS = {"j1": True, "j2": True, "j3": True, "x": True, "g1": False, "g2": False}
@@ -98,6 +106,7 @@ OBSERVER_KEYS = {
     "on_fault": False,
 }
 METHODS = tuple(ndo.METHODS)
+FRICTION_KEYS = {"coulomb": False, "viscous": False, "offset": False}
 OBSERVERS = ("chen", "momentum", "kalman", "auto")
 ON_FAULT = tuple(ndo.FAULT_POLICIES)
 PER_JOINT = ("dtheta_max", "u_max")
@@ -124,6 +133,8 @@ class ArmFile:
     observer: dict[str, KeyValue] = field(default_factory=dict)
     #: The line and column of the table that describes the arm.
     arm_at: tuple[int | None, int | None] = (None, None)
+    #: The [friction] table's model, if the file has one.
+    friction: JointFriction | None = None
 
     @property
     def c(self) -> float | None:
@@ -213,21 +224,23 @@ def _number(path: str, loc: _Locator, table: str, key: str, value: object) -> fl
     return float(value)
 
 
-def _per_joint(path: str, loc: _Locator, key: str, value: object, n: int) -> tuple[float, ...]:
-    """A per-joint limit of an n-joint arm: one number for every joint, or a
+def _per_joint(
+    path: str, loc: _Locator, key: str, value: object, n: int, table: str = "observer"
+) -> tuple[float, ...]:
+    """A per-joint value of an n-joint arm: one number for every joint, or a
     list of n."""
     if isinstance(value, list):
         if len(value) != n:
-            line, col = loc.key("observer", key)
+            line, col = loc.key(table, key)
             raise FileError(
                 path,
                 line,
                 col,
-                f"[observer] {key} must list {n} numbers (one per joint: the arm has "
+                f"[{table}] {key} must list {n} numbers (one per joint: the arm has "
                 f"{joints_text(n)}) or be one number for every joint, got a list of {len(value)}",
             )
-        return tuple(_number(path, loc, "observer", key, v) for v in value)
-    return (_number(path, loc, "observer", key, value),) * n
+        return tuple(_number(path, loc, table, key, v) for v in value)
+    return (_number(path, loc, table, key, value),) * n
 
 
 def _check_keys(
@@ -568,14 +581,14 @@ def load(path: str) -> ArmFile:
         raise _toml_error(path, err) from err
     loc = _Locator(text)
     for key, value in doc.items():
-        if key not in (*ARM_TABLES, "observer"):
+        if key not in (*ARM_TABLES, "observer", "friction"):
             line, col = loc.table(key) if isinstance(value, dict) else loc.key(None, key)
             raise FileError(
                 path,
                 line,
                 col,
                 f"unknown table or key {key!r} (expected one of [arm], [links] and [serial], "
-                "and [observer])",
+                "and [friction] and [observer])",
             )
         if not isinstance(value, dict):
             line, col = loc.key(None, key)
@@ -611,7 +624,35 @@ def load(path: str) -> ArmFile:
                 )
         observer[key] = KeyValue(parsed, line, col)
     arm_at = loc.table(given[0])
-    return ArmFile(path=path, arm=arm, observer=observer, arm_at=arm_at)
+    friction = _friction(path, loc, doc["friction"], arm) if "friction" in doc else None
+    return ArmFile(path=path, arm=arm, observer=observer, arm_at=arm_at, friction=friction)
+
+
+def _friction(path: str, loc: _Locator, values: dict, arm: ndo.Arm) -> JointFriction:
+    """The [friction] table: per-joint Coulomb, viscous and offset terms (0 if left out)."""
+    _check_keys(path, loc, "friction", values, FRICTION_KEYS)
+    n = joint_count(arm)
+    terms = {
+        key: np.array(_per_joint(path, loc, key, values[key], n, table="friction"))
+        if key in values
+        else np.zeros(n)
+        for key in FRICTION_KEYS
+    }
+    for key in ("coulomb", "viscous"):
+        bad = np.flatnonzero(~(terms[key] >= 0) | ~np.isfinite(terms[key]))
+        if bad.size:
+            line, col = loc.key("friction", key)
+            i = int(bad[0])
+            raise FileError(
+                path,
+                line,
+                col,
+                f"[friction] {key} of joint {i + 1} = {terms[key][i]!r} must be finite and >= 0",
+            )
+    if not np.all(np.isfinite(terms["offset"])):
+        line, col = loc.key("friction", "offset")
+        raise FileError(path, line, col, "[friction] offset must be finite")
+    return JointFriction(terms["coulomb"], terms["viscous"], terms["offset"])
 
 
 def from_urdf(

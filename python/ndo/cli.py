@@ -62,6 +62,18 @@ EXAMPLES = {
         "has truth columns d1, d2, ... (ndo simulate writes them), else the truth-free\n"
         "prediction error auto ranks them by.\n"
     ),
+    "identify": (
+        "examples:\n"
+        "  ndo identify excitation.csv --urdf ur5.urdf -o ur5_identified.toml\n"
+        "  ndo identify log.csv --arm arm.toml --window 0.1 -o identified.toml\n"
+        "  ndo estimate other.csv --arm identified.toml --subtract-friction -o contact.csv\n\n"
+        "LOG.csv is in the format ndo estimate reads (t, theta<i>, dtheta<i>, u<i>),\n"
+        "recorded in free motion along a rich trajectory (ndo excite designs one). Each\n"
+        "window of --window seconds gives one equation per joint,\n"
+        "P(t_b) - P(t_a) + integral(beta + F) dt = integral(u) dt, linear in the\n"
+        "parameters (P = M(q) dtheta, beta = g - C^T dtheta, F the friction). The\n"
+        "identified file keeps the prior's kinematics and limits and adds [friction]."
+    ),
     "noise": (
         "examples:\n"
         "  ndo noise log.csv --arm arm.toml\n"
@@ -270,6 +282,13 @@ def _estimate(args: argparse.Namespace) -> int:
     arm_file, arm_path = _load_arm(args)
     settings = ObserverSettings.resolve(args, arm_file)
     settings.check(arm_file.arm)
+    friction = None
+    if args.subtract_friction:
+        friction = arm_file.friction
+        if friction is None:
+            raise OptionError(
+                f"--subtract-friction: {arm_path} has no [friction] table (ndo identify writes one)"
+            )
     report = Reporter("estimate", quiet=args.quiet)
     inputs = [("input log", args.log), ("arm file", arm_path)]
     with OutputTarget(args.output or STDOUT, inputs=inputs) as output:
@@ -282,11 +301,53 @@ def _estimate(args: argparse.Namespace) -> int:
             report,
             forced_dt=args.dt,
             chunk_rows=args.chunk_rows,
+            friction=friction,
         )
         output.commit()
     report.note(result.summary())
     if not output.is_stdout:
         report.note(f"wrote {result.rows} rows to {args.output}")
+    return 0
+
+
+def _identify(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ndo.identification import IdentificationError, identify
+    from ndo.identified_file import arm_file_text
+    from ndo.logio import LogReader
+
+    arm_file, arm_path = _load_arm(args)
+    with LogReader(args.log, joints=joint_count(arm_file.arm)) as reader:
+        chunks = list(reader.chunks())
+        name = reader.name
+    if not chunks:
+        raise FileError(name, None, None, "no rows to identify from")
+    data = np.vstack([c.data for c in chunks])
+    whole = type(chunks[0])(0, data)
+    try:
+        result = identify(
+            arm_file.arm,
+            whole.theta,
+            whole.dtheta,
+            whole.u,
+            t=whole.t,
+            window=args.window,
+            prior_friction=arm_file.friction,
+        )
+    except IdentificationError as err:
+        raise FileError(name, None, None, str(err)) from None
+    report = result.report()
+    header = [
+        f"identified by ndo identify from {name} with the prior {arm_path}",
+        *report.splitlines(),
+    ]
+    with OutputTarget(args.output or STDOUT, inputs=[("input log", args.log)]) as output:
+        output.write(arm_file_text(result, header))
+        output.commit()
+    if args.output not in (None, STDOUT) and not args.quiet:
+        print(report, file=sys.stderr)
+        print(f"wrote {args.output}", file=sys.stderr)
     return 0
 
 
@@ -741,6 +802,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--c", type=_positive, help="observer gain (overrides [observer] c)")
     p.add_argument("--method", choices=ndo.METHODS, help="Chen's discretization")
     p.add_argument(
+        "--subtract-friction",
+        action="store_true",
+        help="take the --arm file's [friction] model F(dtheta) out of the input (u - F, "
+        "which is what the arm feels once friction is paid): d_hat is then what the "
+        "friction model does not explain (contact, payload, model error)",
+    )
+    p.add_argument(
         "--filter",
         type=_filter,
         default=None,
@@ -920,6 +988,38 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="TABLE.md", help="write the table here")
     p.add_argument("--figure", metavar="FIG.png", help="also draw the estimates (and truth)")
     p.set_defaults(func=_compare)
+
+    p = sub.add_parser(
+        "identify",
+        help="identify the arm's base parameters and joint friction from a log",
+        description="Fit the arm's identifiable (base) inertial parameters and each joint's "
+        "Coulomb, viscous and offset friction to LOG.csv (free motion: no contact, no "
+        "unmodelled payload) by weighted least squares in the momentum-integral form, which "
+        "needs no acceleration. Writes the identified arm as ARM.toml (with its [friction]) "
+        "and prints the report: fit residual, standard errors, condition number, and the "
+        "parameters this log does not excite (kept at the prior's values). "
+        "docs/identification.md",
+        epilog=EXAMPLES["identify"],
+        formatter_class=fmt,
+    )
+    p.add_argument("log", metavar="LOG.csv", help="the log; - reads stdin")
+    _arm_options(
+        p,
+        required=True,
+        arm_help="the prior model ([arm], [links] or [serial]): its kinematics are kept, and "
+        "its parameters where the log cannot tell them",
+    )
+    p.add_argument(
+        "--window",
+        type=_positive,
+        default=0.05,
+        help="the momentum integral's window, s (default 0.05)",
+    )
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument(
+        "-o", "--output", metavar="IDENTIFIED.toml", help="output file (default or -: stdout)"
+    )
+    p.set_defaults(func=_identify)
 
     p = sub.add_parser(
         "noise",

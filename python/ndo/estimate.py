@@ -17,6 +17,7 @@ import numpy as np
 
 import ndo
 from ndo.errors import FileError, OptionError
+from ndo.friction_model import JointFriction
 from ndo.human import number
 from ndo.joints import joint_count
 from ndo.logio import READ_ROWS, Chunk, LogReader, estimate_columns, format_rows, line_of
@@ -91,15 +92,22 @@ def estimate(
     *,
     forced_dt: float | None = None,
     chunk_rows: int = CHUNK_ROWS,
+    friction: JointFriction | None = None,
 ) -> Estimate:
     """Writes ``t, d1_hat, ..., dn_hat`` (n = the arm's joints) for every row
     of the log to output (not committed: that is the caller's, once it is
     sure). Raises FileError for a bad row, rejected rows included under
-    on_fault = "raise"."""
+    on_fault = "raise".
+
+    With a friction model F, every row's input becomes u_k − F(θ̇_k) (the
+    measured velocity, held over the period like u), so that d̂ estimates
+    d + F: what the friction model leaves unexplained."""
     n = joint_count(arm)
     report.note(settings.summary())
+    if friction is not None:
+        report.note("friction model subtracted from u: d_hat is what it does not explain")
     with LogReader(log, READ_ROWS, joints=n) as reader, ColumnSpool(n) as spool:
-        stats = _first_pass(reader, spool, report)
+        stats = _first_pass(reader, spool, report, friction)
         sample_time = SampleTime.of(stats, reader.name, forced_dt)
         filt = _filter(velocity_filter, sample_time)
         if settings.is_tuned:
@@ -136,12 +144,17 @@ def estimate(
         return Estimate(spool.rows, observer.health, sample_time)
 
 
-def _first_pass(reader: LogReader, spool: ColumnSpool, report: Reporter) -> StepStats:
-    """Parses and checks every row, storing the columns and t's steps."""
+def _first_pass(
+    reader: LogReader, spool: ColumnSpool, report: Reporter, friction: JointFriction | None
+) -> StepStats:
+    """Parses and checks every row, storing the columns (u less the friction
+    model's torque, if one is given) and t's steps."""
     stats = StepStats()
     progress = report.progress(f"reading {reader.name}")
     for chunk in reader.chunks():
         stats.add(chunk.t)
+        if friction is not None:
+            chunk.u[:] -= friction.torque(chunk.dtheta)
         spool.append(chunk.data)
         fraction = reader.bytes_read / reader.size if reader.size else None
         progress.update(fraction, f"({reader.rows} rows)")
