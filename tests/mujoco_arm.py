@@ -89,17 +89,22 @@ def mjcf(
     armature: Pair | None = None,
     timestep: float = 1e-4,
     integrator: str = "Euler",
+    friction_time_constant: float | None = None,
 ) -> str:
     """The arm as an MJCF string.
 
     damping is viscous (N·m·s/rad), frictionloss Coulomb (N·m), armature the rotor inertia per
     joint (kg·m², default: the links' a1, a2, so that MuJoCo's mass matrix is ndo's J).
     With integrator "Euler" the joint damping is integrated explicitly (see the module
-    docstring).
+    docstring). friction_time_constant: the frictionloss constraint's time constant
+    (solreffriction), s; MuJoCo's default (0.02 s) if None.
     """
     a = (links.a1, links.a2) if armature is None else armature
     gravity = -links.g if links.g != 0.0 else 0.0
     eulerdamp = ' eulerdamp="disable"' if integrator == "Euler" else ""
+    solref = (
+        "" if friction_time_constant is None else f' solreffriction="{friction_time_constant!r} 1"'
+    )
 
     def f(v: float) -> str:
         return repr(float(v))
@@ -112,12 +117,12 @@ def mjcf(
   <worldbody>
     <body name="link1" pos="0 0 0">
       <joint name="joint1" type="hinge" axis="0 0 1" damping="{f(damping[0])}"
-             frictionloss="{f(frictionloss[0])}" armature="{f(a[0])}"/>
+             frictionloss="{f(frictionloss[0])}" armature="{f(a[0])}"{solref}/>
       <inertial pos="{f(links.lc1)} 0 0" mass="{f(links.m1)}"
                 diaginertia="{f(links.i1)} {f(links.i1)} {f(links.i1)}"/>
       <body name="link2" pos="{f(links.l1)} 0 0">
         <joint name="joint2" type="hinge" axis="0 0 1" damping="{f(damping[1])}"
-               frictionloss="{f(frictionloss[1])}" armature="{f(a[1])}"/>
+               frictionloss="{f(frictionloss[1])}" armature="{f(a[1])}"{solref}/>
         <inertial pos="{f(links.lc2)} 0 0" mass="{f(links.m2)}"
                   diaginertia="{f(links.i2)} {f(links.i2)} {f(links.i2)}"/>
       </body>
@@ -245,6 +250,7 @@ def run_closed_loop(
     integrator: str = "Euler",
     load: Load | None = None,
     theta0: Pair = (0.0, 0.0),
+    friction_time_constant: float | None = None,
 ) -> Run:
     """Computed-torque control of the MuJoCo arm, sampled every dt with the input held.
 
@@ -263,6 +269,7 @@ def run_closed_loop(
         armature=armature,
         timestep=dt / substeps,
         integrator=integrator,
+        friction_time_constant=friction_time_constant,
     )
     n = round(duration / dt) + 1
     t = np.arange(n) * dt

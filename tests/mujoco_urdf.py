@@ -202,10 +202,12 @@ def build(
     *,
     timestep: float = 2e-4,
     fusestatic: bool = False,
+    friction_time_constant: float | None = None,
 ) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The robot in MuJoCo with one motor per chain joint (gear 1, unlimited), the joint
     damping, frictionloss and armature of ``robot``, and semi-implicit Euler without implicit
-    damping at the given timestep."""
+    damping at the given timestep. friction_time_constant: the frictionloss constraint's
+    time constant (solreffriction), s; MuJoCo's default (0.02 s) if None."""
     arm = robot.arm()
     text = mujoco_text(robot.text(), arm.locked_joints, fusestatic=fusestatic)
     spec = mujoco.MjSpec.from_string(text)
@@ -217,6 +219,8 @@ def build(
         joint.damping = [robot.damping[j], 0.0, 0.0]  # the linear term only
         joint.frictionloss = robot.frictionloss[j]
         joint.armature = robot.armature[j]
+        if friction_time_constant is not None:
+            joint.solref_friction = [friction_time_constant, 1.0]
         # URDF's effort limit would clip the motor torque silently.
         joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_FALSE
         motor = spec.add_actuator()
@@ -367,6 +371,7 @@ def run_closed_loop(
     substeps: int = 5,
     load: Load | None = None,
     ideal_gain: float | None = None,
+    friction_time_constant: float | None = None,
 ) -> Run:
     """Computed-torque control of the MuJoCo robot along the trajectory, sampled every dt
     with the input held; MuJoCo steps at dt / substeps.
@@ -385,7 +390,9 @@ def run_closed_loop(
     d − d_ideal the lag that any implementation of the observer has at this gain.
     """
     arm = robot.arm() if arm is None else arm
-    model, data = build(robot, timestep=dt / substeps)
+    model, data = build(
+        robot, timestep=dt / substeps, friction_time_constant=friction_time_constant
+    )
     n_joints = arm.dof
     n = round(duration / dt) + 1
     t = np.arange(n) * dt

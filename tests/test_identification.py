@@ -50,26 +50,15 @@ VALIDATION = (
 )
 
 
-def _run(references, duration, *, links=LINKS, frictionloss=FRICTIONLOSS, stiff=True):
-    build = mujoco_arm.build
-
-    def stiff_friction(*args, **kwargs):
-        model, data = build(*args, **kwargs)
-        model.dof_solref[:] = [FRICTION_TIME_CONSTANT, 1.0]
-        return model, data
-
-    if stiff:
-        mujoco_arm.build = stiff_friction
-    try:
-        return mujoco_arm.run_closed_loop(
-            links,
-            damping=DAMPING,
-            frictionloss=frictionloss,
-            references=references,
-            duration=duration,
-        )
-    finally:
-        mujoco_arm.build = build
+def _run(references, duration, *, links=LINKS):
+    return mujoco_arm.run_closed_loop(
+        links,
+        damping=DAMPING,
+        frictionloss=FRICTIONLOSS,
+        references=references,
+        duration=duration,
+        friction_time_constant=FRICTION_TIME_CONSTANT,
+    )
 
 
 def _true_parameters(arm: ndo.TwoLinkArm) -> np.ndarray:

@@ -34,6 +34,9 @@ import numpy as np
 #: the ones before it. Exact dependences give 1e-13 and below; the weakest
 #: genuine column of a 7-joint arm's stacked regressor stays above 1e-6.
 DEPENDENCE_TOLERANCE = 1e-9
+#: A column whose norm is below this fraction of the largest is rounding
+#: noise, not a column.
+ZERO_COLUMN = 1e-10
 #: Coefficients of K smaller than this (relative to the largest) are rounding.
 REGROUPING_ROUNDING = 1e-10
 
@@ -74,9 +77,11 @@ class BaseParameters:
             )
         stacked = phi.reshape(-1, phi.shape[2])
         norms = np.linalg.norm(stacked, axis=0)
-        # A column that is zero everywhere (gravity on a horizontal arm)
-        # is not identifiable at all.
-        live = norms > 0.0
+        # A column that is zero everywhere (gravity on a horizontal arm, a
+        # first moment along a joint axis that only rounding errors see) is
+        # not identifiable at all; scaled to unit norm, rounding noise would
+        # look independent of everything.
+        live = norms > ZERO_COLUMN * norms.max()
         scaled = np.zeros_like(stacked)
         scaled[:, live] = stacked[:, live] / norms[live]
         r = np.linalg.qr(scaled, mode="r")

@@ -51,8 +51,9 @@ import numpy as np
 
 import ndo
 from ndo import friction_model
-from ndo.base_parameters import BaseParameters
+from ndo.base_parameters import ZERO_COLUMN, BaseParameters
 from ndo.friction_model import JointFriction
+from ndo.noise import noise_level
 
 #: Default window of the momentum integral, s.
 DEFAULT_WINDOW = 0.05
@@ -61,6 +62,8 @@ DEFAULT_WINDOW = 0.05
 EXCITATION_TOLERANCE = 1e-4
 #: Random states for the base parameters (per joint of the arm).
 STATES_PER_JOINT = 60
+#: A joint slower than this fraction of its top speed may be sticking.
+STICKING_FRACTION = 0.02
 #: Windows whose regressor is built at once (bounds the memory).
 WINDOWS_PER_CHUNK = 256
 
@@ -84,6 +87,7 @@ class Identification:
     residual: per joint, the RMS residual of the window equations, N·m·s.
     relative_residual: per joint, that over the RMS of ∫ u dt.
     windows: the number of windows (each gives one equation per joint).
+    equations: how many of those equations were used (not sticking).
     window: their length, s.
     prior_values: the prior model's base parameters (B,).
     """
@@ -100,6 +104,7 @@ class Identification:
     windows: int
     window: float
     prior_values: np.ndarray
+    equations: int = 0
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -117,7 +122,8 @@ class Identification:
         n = self.arm.dof
         lines = [
             f"identified {type(self.arm).__name__} ({n} joints) from {self.windows} windows "
-            f"of {self.window:g} s (momentum-integral form)",
+            f"of {self.window:g} s (momentum-integral form), {self.equations} of their "
+            f"{self.windows * n} joint equations used (the others' joint sticks or stands still)",
             f"condition number (weighted, columns scaled): {self.condition_number:.4g}",
             "fit residual per joint (RMS of the window equations, and relative to ∫u dt): "
             + ", ".join(
@@ -257,6 +263,7 @@ def identify(
     prior_friction: JointFriction | None = None,
     weighted: bool = True,
     excitation_tolerance: float = EXCITATION_TOLERANCE,
+    slow_velocity: float | Sequence[float] | None = None,
 ) -> Identification:
     """Identify the base parameters and joint friction of `arm` from a log.
 
@@ -272,6 +279,11 @@ def identify(
     prior_friction: kept for friction parameters the log does not excite
       (default: none).
     weighted: Gautier's per-joint weighting (else ordinary least squares).
+    slow_velocity: per joint (or one for all), rad/s: a joint's equation of a
+      window in which it moves slower than this is left out, since a joint
+      that sticks feels static friction, which F(q̇) does not describe
+      (default: four times the log's velocity noise, and at least 2 % of the
+      joint's top speed).
     """
     n = arm.dof
     theta, dtheta, u = (np.asarray(a, dtype=np.float64) for a in (theta, dtheta, u))
@@ -301,6 +313,19 @@ def identify(
         rhs.append(y)
     a = np.concatenate(rows)  # (W, N, B)
     y = np.concatenate(rhs)  # (W, N)
+    threshold = _sticking_speed(dtheta, slow_velocity)
+    # The slowest |q̇_i| over each window [ends[w], ends[w + 1]] (both ends).
+    speeds = np.abs(dtheta[: ends[-1] + 1])
+    inner = speeds[: ends[-1]].reshape(count, per_window, n).min(axis=1)
+    slowest = np.minimum(inner, speeds[ends[1:]])
+    used = slowest >= threshold  # (W, N): joint i's equation of window w is kept
+    if used.sum() < 2 * base.count:
+        raise IdentificationError(
+            f"only {int(used.sum())} window equations have every joint moving faster than "
+            f"slow_velocity ({', '.join(f'{v:.3g}' for v in threshold)}), for {base.count} "
+            "base parameters: the log sticks or stands still too much"
+        )
+    rows_a, rows_y, joint_of = a[used], y[used], np.nonzero(used)[1]
 
     prior_full = np.concatenate(
         [
@@ -309,30 +334,32 @@ def identify(
         ]
     )
     prior_values = base.base(prior_full)
-    stacked = a.reshape(-1, base.count)
-    norms = np.linalg.norm(stacked, axis=0)
-    norms[norms == 0.0] = 1.0
-    excited = _excited(stacked / norms, excitation_tolerance)
+    norms = np.linalg.norm(rows_a, axis=0)
+    # A column the log leaves at rounding level is not excited; scaled to
+    # unit norm, its noise would look independent of everything.
+    live = norms > ZERO_COLUMN * norms.max()
+    excited = np.zeros(base.count, dtype=bool)
+    excited[live] = _excited(rows_a[:, live] / norms[live], excitation_tolerance)
     fixed = ~excited
-    target = y - a[:, :, fixed] @ prior_values[fixed]
-    free = a[:, :, excited]
+    target = rows_y - rows_a[:, fixed] @ prior_values[fixed]
+    free = rows_a[:, excited]
 
-    weights = np.ones(n)
+    weights = np.ones(rows_y.size)
     estimate = _solve(free, target, weights)
     if weighted:
         residual = target - free @ estimate
-        sigma = np.sqrt(np.mean(residual**2, axis=0))
-        weights = np.where(sigma > 0, 1.0 / np.where(sigma > 0, sigma, 1.0), 1.0)
+        sigma = np.array([np.sqrt(np.mean(residual[joint_of == i] ** 2)) for i in range(n)])
+        per_joint = np.where(sigma > 0, 1.0 / np.where(sigma > 0, sigma, 1.0), 1.0)
+        weights = per_joint[joint_of]
         estimate = _solve(free, target, weights)
-    wa = (free * weights[None, :, None]).reshape(-1, free.shape[2])
-    wy = (target * weights[None, :]).reshape(-1)
+    wa = free * weights[:, None]
+    wy = target * weights
     residual_w = wy - wa @ estimate
     dof_left = max(wa.shape[0] - wa.shape[1], 1)
     s2 = float(residual_w @ residual_w) / dof_left
     wn = np.linalg.norm(wa, axis=0)
     wn[wn == 0.0] = 1.0
-    scaled = wa / wn
-    singular = np.linalg.svd(scaled, compute_uv=False)
+    singular = np.linalg.svd(wa / wn, compute_uv=False)
     condition = float(singular[0] / singular[-1]) if singular[-1] > 0 else np.inf
     covariance = s2 * np.linalg.pinv(wa.T @ wa)
 
@@ -340,9 +367,9 @@ def identify(
     values[excited] = estimate
     errors = np.full(base.count, np.nan)
     errors[excited] = np.sqrt(np.maximum(np.diag(covariance), 0.0))
-    residual = y - a @ values
-    rms = np.sqrt(np.mean(residual**2, axis=0))
-    scale = np.sqrt(np.mean(y**2, axis=0))
+    residual = rows_y - rows_a @ values
+    rms = np.array([np.sqrt(np.mean(residual[joint_of == i] ** 2)) for i in range(n)])
+    scale = np.array([np.sqrt(np.mean(rows_y[joint_of == i] ** 2)) for i in range(n)])
     relative = np.where(scale > 0, rms / np.where(scale > 0, scale, 1.0), np.inf)
 
     full = base.full(values, prior_full)
@@ -369,14 +396,31 @@ def identify(
         windows=count,
         window=per_window * h,
         prior_values=prior_values,
+        equations=int(used.sum()),
     )
 
 
 def _solve(a: np.ndarray, y: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """Least squares of the (W, N, B) equations with joint i's rows times weights[i]."""
-    wa = (a * weights[None, :, None]).reshape(-1, a.shape[2])
-    wy = (y * weights[None, :]).reshape(-1)
+    """Least squares of the equations a x = y with each row times its weight,
+    the columns scaled to unit norm for the solver."""
+    wa = a * weights[:, None]
+    wy = y * weights
     norms = np.linalg.norm(wa, axis=0)
     norms[norms == 0.0] = 1.0
     x, *_ = np.linalg.lstsq(wa / norms, wy, rcond=None)
     return x / norms
+
+
+def _sticking_speed(dtheta: np.ndarray, given: float | Sequence[float] | None) -> np.ndarray:
+    """Per joint, the speed below which a joint counts as sticking: given, or
+    four times the log's velocity noise and at least 2 % of the joint's
+    typical top speed (its 99th percentile of |q̇|)."""
+    n = dtheta.shape[1]
+    if given is not None:
+        v = np.broadcast_to(np.asarray(given, dtype=np.float64), (n,)).copy()
+        if not np.all(v >= 0):
+            raise IdentificationError(f"slow_velocity: {given!r} must be >= 0")
+        return v
+    top = np.percentile(np.abs(dtheta), 99, axis=0)
+    sigma = noise_level(dtheta).sigma if dtheta.shape[0] >= 16 else np.zeros(n)
+    return np.maximum(4.0 * sigma, STICKING_FRACTION * top)
