@@ -65,7 +65,9 @@ STATES_PER_JOINT = 60
 #: A joint slower than this fraction of its top speed may be sticking.
 STICKING_FRACTION = 0.02
 #: Windows whose regressor is built at once (bounds the memory).
-WINDOWS_PER_CHUNK = 256
+WINDOWS_PER_CHUNK = 32
+#: The window shapes: a smooth window that vanishes at its ends, or the plain integral.
+SHAPES = ("hann", "boxcar")
 
 
 class IdentificationError(ndo.NdoError):
@@ -105,6 +107,7 @@ class Identification:
     window: float
     prior_values: np.ndarray
     equations: int = 0
+    shape: str = "hann"
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -122,7 +125,8 @@ class Identification:
         n = self.arm.dof
         lines = [
             f"identified {type(self.arm).__name__} ({n} joints) from {self.windows} windows "
-            f"of {self.window:g} s (momentum-integral form), {self.equations} of their "
+            f"of {self.window:g} s (momentum-integral form, {self.shape} windows), "
+            f"{self.equations} of their "
             f"{self.windows * n} joint equations used (the others' joint sticks or stands still)",
             f"condition number (weighted, columns scaled): {self.condition_number:.4g}",
             "fit residual per joint (RMS of the window equations, and relative to ∫u dt): "
@@ -188,33 +192,60 @@ def base_parameters(arm: ndo.Arm, seed: int = 0) -> BaseParameters:
     return BaseParameters.of(regressor, names, joint_space_states(arm, STATES_PER_JOINT * n, seed))
 
 
+def _window_weights(
+    t: np.ndarray, starts: np.ndarray, length: int, shape: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per window, the coefficients of P, of β + F and of u at its samples
+    (each (W, length + 1)), so that Σ_k α_k P_k + γ_k (β + F)_k = Σ_k μ_k u_k
+    is the window's equation (module docstring)."""
+    idx = starts[:, None] + np.arange(length + 1)
+    tau = t[idx] - t[starts][:, None]
+    steps = np.diff(t[idx], axis=1)  # (W, length)
+    span = tau[:, -1:]
+    # Trapezoid weights of the samples.
+    c = np.zeros_like(tau)
+    c[:, :-1] += steps / 2
+    c[:, 1:] += steps / 2
+    if shape == "boxcar":
+        alpha = np.zeros_like(tau)
+        alpha[:, 0], alpha[:, -1] = -1.0, 1.0
+        gamma = c
+        mu = np.concatenate([steps, np.zeros((len(starts), 1))], axis=1)
+    else:
+        w = np.sin(np.pi * tau / span) ** 2
+        w_rate = (np.pi / span) * np.sin(2 * np.pi * tau / span)
+        alpha = -c * w_rate
+        gamma = c * w
+        mu = np.concatenate(
+            [steps * (w[:, :-1] + w[:, 1:]) / 2, np.zeros((len(starts), 1))], axis=1
+        )
+    return alpha, gamma, mu
+
+
 def _window_equations(
     arm: ndo.Arm,
     t: np.ndarray,
     theta: np.ndarray,
     dtheta: np.ndarray,
     u: np.ndarray,
-    ends: np.ndarray,
+    starts: np.ndarray,
+    length: int,
+    shape: str,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The momentum-integral equations of the windows [ends[w], ends[w + 1]]:
-    the regressor (W, N, P + 3N) and ∫ u dt (W, N)."""
-    h = np.diff(t)
-    first, last = ends[0], ends[-1]
-    # Cumulative trapezoid integrals from the first sample, over what is needed.
-    span = slice(first, last + 1)
-    _, y_beta = arm.momentum_regressor(theta[span], dtheta[span])
-    phi = np.concatenate([y_beta, friction_model.columns(dtheta[span])], axis=2)
-    steps = h[first:last]
-    trapezoid = 0.5 * steps[:, None, None] * (phi[:-1] + phi[1:])
-    integral = np.concatenate([np.zeros((1, *phi.shape[1:])), np.cumsum(trapezoid, axis=0)])
-    impulse = np.concatenate(
-        [np.zeros((1, u.shape[1])), np.cumsum(steps[:, None] * u[first:last], axis=0)]
+    """The equations of the windows of `length` periods from each start: the
+    regressor (W, N, P + 3N) and the input side (W, N)."""
+    span = slice(starts[0], starts[-1] + length + 1)
+    y_p, y_beta = arm.momentum_regressor(theta[span], dtheta[span])
+    rest = np.concatenate([y_beta, friction_model.columns(dtheta[span])], axis=2)
+    y_p = np.concatenate(
+        [y_p, np.zeros((y_p.shape[0], y_p.shape[1], rest.shape[2] - y_p.shape[2]))], axis=2
     )
-    local = ends - first
-    y_p, _ = arm.momentum_regressor(theta[ends], dtheta[ends])
-    rows = np.diff(integral[local], axis=0)
-    rows[:, :, : y_p.shape[2]] += np.diff(y_p, axis=0)
-    return rows, np.diff(impulse[local], axis=0)
+    alpha, gamma, mu = _window_weights(t, starts, length, shape)
+    local = starts[:, None] - starts[0] + np.arange(length + 1)
+    rows = np.einsum("wk,wknp->wnp", alpha, y_p[local]) + np.einsum(
+        "wk,wknp->wnp", gamma, rest[local]
+    )
+    return rows, np.einsum("wk,wkn->wn", mu, u[span][local])
 
 
 def _excited(scaled: np.ndarray, tolerance: float) -> np.ndarray:
@@ -264,6 +295,7 @@ def identify(
     weighted: bool = True,
     excitation_tolerance: float = EXCITATION_TOLERANCE,
     slow_velocity: float | Sequence[float] | None = None,
+    shape: str = "hann",
 ) -> Identification:
     """Identify the base parameters and joint friction of `arm` from a log.
 
@@ -295,29 +327,34 @@ def identify(
     _check_log(theta, dtheta, u, t, n)
     if not window > 0:
         raise IdentificationError(f"window: {window!r} must be > 0")
+    if shape not in SHAPES:
+        raise IdentificationError(f"shape: {shape!r} must be one of {SHAPES}")
     h = float(np.median(np.diff(t)))
-    per_window = max(1, round(window / h))
-    count = (t.size - 1) // per_window
+    length = max(2, round(window / h))
+    # Hann windows overlap by half (their weights then sum to one over the
+    # log); boxcar windows follow each other.
+    stride = length if shape == "boxcar" else max(1, length // 2)
+    starts = np.arange(0, t.size - length, stride)
+    count = starts.size
     base = base_parameters(arm)
     if count * n < 2 * base.count:
         raise IdentificationError(
-            f"the log gives {count} windows of {per_window} samples, {count * n} equations "
+            f"the log gives {count} windows of {length} samples, {count * n} equations "
             f"for {base.count} base parameters: it must be at least twice as long"
         )
     rows, rhs = [], []
-    ends = np.arange(count + 1) * per_window
     for w in range(0, count, WINDOWS_PER_CHUNK):
-        chunk = ends[w : w + WINDOWS_PER_CHUNK + 1]
-        r, y = _window_equations(arm, t, theta, dtheta, u, chunk)
+        chunk = starts[w : w + WINDOWS_PER_CHUNK]
+        r, y = _window_equations(arm, t, theta, dtheta, u, chunk, length, shape)
         rows.append(base.columns(r))
         rhs.append(y)
     a = np.concatenate(rows)  # (W, N, B)
     y = np.concatenate(rhs)  # (W, N)
     threshold = _sticking_speed(dtheta, slow_velocity)
-    # The slowest |q̇_i| over each window [ends[w], ends[w + 1]] (both ends).
-    speeds = np.abs(dtheta[: ends[-1] + 1])
-    inner = speeds[: ends[-1]].reshape(count, per_window, n).min(axis=1)
-    slowest = np.minimum(inner, speeds[ends[1:]])
+    speeds = np.abs(dtheta)
+    slowest = np.stack(
+        [speeds[s0 : s0 + length + 1].min(axis=0) for s0 in starts]
+    )  # (W, N): the slowest |q̇_i| over each window
     used = slowest >= threshold  # (W, N): joint i's equation of window w is kept
     if used.sum() < 2 * base.count:
         raise IdentificationError(
@@ -394,7 +431,8 @@ def identify(
         residual=rms,
         relative_residual=relative,
         windows=count,
-        window=per_window * h,
+        window=length * h,
+        shape=shape,
         prior_values=prior_values,
         equations=int(used.sum()),
     )
