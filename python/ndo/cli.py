@@ -1,5 +1,5 @@
 """The `ndo` command line: `ndo paper`, `ndo estimate`, `ndo certify`,
-`ndo simulate`. Exit status 0 on success, 2 on bad input or an output that
+`ndo simulate`, `ndo excite`. Exit status 0 on success, 2 on bad input or an output that
 cannot be written, 130 on SIGINT, 143 on SIGTERM and 141 when the reader of
 stdout has gone; in every case but success nothing is written."""
 
@@ -91,6 +91,21 @@ EXAMPLES = {
         "waves (0.5 rad every 4 s, 0.3 rad every 3 s) over the joints. The paper's friction\n"
         "is the default on a two-link arm; a serial arm has none."
     ),
+    "excite": (
+        "examples:\n"
+        "  ndo excite --arm three_joint.toml -o excitation.csv\n"
+        "  ndo excite --urdf ur5.urdf --period 8 --harmonics 4 --ddtheta-max 5 -o exc.csv "
+        "--coefficients exc.toml\n\n"
+        "Designs a periodic excitation for identification (a Fourier series per joint,\n"
+        "Swevers et al. 1997; docs/identification.md) that minimizes the condition number\n"
+        "of the base regressor, columns scaled to unit norm, within the joint limits:\n"
+        "the arm's where it has them (less --margin), else ±pi/2 rad, pi rad/s and 10\n"
+        "rad/s² (every joint's acceleration unless --ddtheta-max). The CSV has columns t,\n"
+        "theta<i>_ref, dtheta<i>_ref and ddtheta<i>_ref, one row every --dt from 0 to\n"
+        "--periods periods inclusive; it starts and ends at rest at its first row's\n"
+        "position, so move the arm there first. The condition number and how much of\n"
+        "each limit is used go to stderr."
+    ),
 }
 
 
@@ -144,14 +159,22 @@ def _non_negative_numbers(text: str) -> tuple[float, ...]:
     return values
 
 
-def _count(text: str) -> int:
+def _whole_number(text: str, least: int) -> int:
     try:
         n = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be at least 1")
+    if n < least:
+        raise argparse.ArgumentTypeError(f"{text!r} must be at least {least}")
     return n
+
+
+def _count(text: str) -> int:
+    return _whole_number(text, 1)
+
+
+def _non_negative_count(text: str) -> int:
+    return _whole_number(text, 0)
 
 
 def _filter(text: str):
@@ -544,6 +567,21 @@ def _per_joint_option(
         raise OptionError(f"{option} {text}{source}: {err}") from None
 
 
+def _two_outputs(
+    stack: ExitStack,
+    output: str | None,
+    option: str,
+    second: str | None,
+    inputs: list[tuple[str, str]],
+) -> tuple[OutputTarget, OutputTarget | None]:
+    """-o's target (stdout by default) and the optional second output's,
+    staged on the stack."""
+    first = stack.enter_context(OutputTarget(output or STDOUT, inputs=inputs))
+    if not second:
+        return first, None
+    return first, stack.enter_context(OutputTarget(second, option=option, inputs=inputs))
+
+
 def _simulate(args: argparse.Namespace) -> int:
     from ndo.logio import format_rows
 
@@ -582,12 +620,7 @@ def _simulate(args: argparse.Namespace) -> int:
     with ExitStack() as stack:
         # Both outputs are staged before the run, so that a bad path is
         # reported at once, and committed together once both are complete.
-        csv = stack.enter_context(OutputTarget(args.output or STDOUT, inputs=inputs))
-        figure = None
-        if args.figure:
-            figure = stack.enter_context(
-                OutputTarget(args.figure, option="--figure", inputs=inputs)
-            )
+        csv, figure = _two_outputs(stack, args.output, "--figure", args.figure, inputs)
         try:
             sim = ndo.simulate(
                 arm,
@@ -626,6 +659,78 @@ def _simulate(args: argparse.Namespace) -> int:
         f"ndo simulate: {len(sim.t)} samples; RMS d - d̂ after 0.5 s: "
         f"{', '.join(number(r, 3) for r in rms)} N·m\n"
     )
+    return 0
+
+
+#: ValueError's subject in ndo.excitation → the option that set it.
+_EXCITE_OPTIONS = {
+    "period": "--period",
+    "harmonics": "--harmonics",
+    "margin": "--margin",
+    "velocity_limits": "--dtheta-max",
+    "acceleration_limits": "--ddtheta-max",
+}
+#: Fewest samples of --dt per cycle of the highest harmonic.
+SAMPLES_PER_CYCLE = 10
+
+
+def excitation_columns(n: int) -> list[str]:
+    """The columns of ndo excite's CSV for an n-joint arm."""
+    return [
+        "t",
+        *numbered("theta", n, "_ref"),
+        *numbered("dtheta", n, "_ref"),
+        *numbered("ddtheta", n, "_ref"),
+    ]
+
+
+def _excite(args: argparse.Namespace) -> int:
+    from ndo.excitation import DEFAULT_ITERATIONS, design_excitation
+    from ndo.logio import format_rows
+
+    spec, arm_path = _load_arm(args)
+    n = joint_count(spec.arm)
+    finest = args.period / (SAMPLES_PER_CYCLE * args.harmonics)
+    if args.dt > finest:
+        raise OptionError(
+            f"--dt {number(args.dt)}: at most {number(finest, 4)} s, {SAMPLES_PER_CYCLE} samples "
+            f"per cycle of the highest harmonic ({args.harmonics} in {number(args.period)} s)"
+        )
+    given = {"--dtheta-max": args.dtheta_max, "--ddtheta-max": args.ddtheta_max}
+    limits = {k: None if v is None else _per_joint_option(k, v, v, n) for k, v in given.items()}
+    inputs = [("arm file", arm_path)]
+    with ExitStack() as stack:
+        # Both outputs are checked before the (seconds-long) design.
+        csv, toml = _two_outputs(stack, args.output, "--coefficients", args.coefficients, inputs)
+        try:
+            design = design_excitation(
+                spec.arm,
+                period=args.period,
+                harmonics=args.harmonics,
+                velocity_limits=limits["--dtheta-max"],
+                acceleration_limits=limits["--ddtheta-max"],
+                margin=args.margin,
+                seed=args.seed,
+                iterations=DEFAULT_ITERATIONS if args.iterations is None else args.iterations,
+            )
+        except ValueError as err:
+            # ndo.excitation says "name = value: problem"; the user gave the option.
+            subject, _, problem = str(err).partition(": ")
+            subject = subject.partition(" = ")[0]
+            if subject not in _EXCITE_OPTIONS:
+                raise
+            option = _EXCITE_OPTIONS[subject]
+            value = getattr(args, option.lstrip("-").replace("-", "_"))
+            text = ",".join(number(v) for v in value) if isinstance(value, tuple) else value
+            raise OptionError(f"{option} {text}: {problem}") from None
+        t, q, dq, ddq = design.trajectory.samples(args.dt, args.periods)
+        csv.write(",".join(excitation_columns(n)) + "\n")
+        csv.write(format_rows([t, *q.T, *dq.T, *ddq.T]))
+        if toml is not None:
+            toml.write(design.trajectory.to_toml())
+            toml.commit()
+        csv.commit()
+    sys.stderr.write(design.report() + "\n")
     return 0
 
 
@@ -901,6 +1006,60 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--figure", metavar="FIG.png", help="also write a figure of the run")
     p.set_defaults(func=_simulate)
+
+    p = sub.add_parser(
+        "excite",
+        help="design an excitation trajectory for identification",
+        description="Design a periodic joint trajectory that excites the arm's base "
+        "parameters and joint friction well (the smallest condition number found within "
+        "the limits), and write its reference samples as CSV.",
+        epilog=EXAMPLES["excite"],
+        formatter_class=fmt,
+    )
+    _arm_options(p, required=True, arm_help="the arm model ([arm], [links] or [serial])")
+    p.add_argument("--period", type=_positive, default=10.0, help="s (default 10)")
+    p.add_argument(
+        "--harmonics", type=_count, default=5, metavar="L", help="per joint (default 5, >= 2)"
+    )
+    p.add_argument(
+        "--dt",
+        type=_positive,
+        default=ndo.DEFAULT_DT,
+        metavar="H",
+        help=f"sample time of the CSV, s (default {ndo.DEFAULT_DT:g})",
+    )
+    p.add_argument(
+        "--periods", type=_count, default=1, metavar="K", help="periods to write (default 1)"
+    )
+    p.add_argument(
+        "--dtheta-max",
+        type=_positive_numbers,
+        metavar="W[,W2,...]",
+        help="speed limit, rad/s, one for every joint or one per joint (default: the arm's)",
+    )
+    p.add_argument(
+        "--ddtheta-max",
+        type=_positive_numbers,
+        metavar="A[,A2,...]",
+        help="acceleration limit, rad/s², one for every joint or one per joint (default 10)",
+    )
+    p.add_argument(
+        "--margin",
+        type=_non_negative,
+        default=0.1,
+        help="fraction of each limit left free (default 0.1)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="of the search (default 0)")
+    p.add_argument(
+        "--iterations",
+        type=_non_negative_count,
+        default=None,
+        metavar="N",
+        help="steps of the search (default: ndo.excitation's)",
+    )
+    p.add_argument("-o", "--output", metavar="OUT.csv", help="output file (default or -: stdout)")
+    p.add_argument("--coefficients", metavar="OUT.toml", help="also write the Fourier coefficients")
+    p.set_defaults(func=_excite)
 
     p = sub.add_parser(
         "compare",
