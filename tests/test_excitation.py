@@ -6,7 +6,6 @@ import time
 import numpy as np
 import pytest
 import scipy.fft
-from two_link_regressor import Shim, parameters
 
 import ndo
 from mujoco_arm import Links, run_closed_loop
@@ -19,6 +18,7 @@ from ndo.excitation import (
     excitation_limits,
 )
 from ndo.identification import identify
+from two_link_regressor import Shim, parameters
 
 NATIVE = pytest.mark.skipif(
     not hasattr(ndo.SerialArm, "regressor"), reason="the arms' native regressor is not built"

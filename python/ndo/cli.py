@@ -1171,8 +1171,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--window",
         type=_positive,
-        default=0.05,
-        help="the momentum integral's window, s (default 0.05)",
+        default=0.2,
+        help="the momentum integral's window, s (default 0.2)",
     )
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument(

@@ -56,7 +56,7 @@ from ndo.friction_model import JointFriction
 from ndo.noise import noise_level
 
 #: Default window of the momentum integral, s.
-DEFAULT_WINDOW = 0.05
+DEFAULT_WINDOW = 0.2
 #: A base parameter is not excited by the log when its scaled column's
 #: distance from the span of the others is below this (1/√VIF).
 EXCITATION_TOLERANCE = 1e-4
@@ -90,6 +90,10 @@ class Identification:
     relative_residual: per joint, that over the RMS of ∫ u dt.
     windows: the number of windows (each gives one equation per joint).
     equations: how many of those equations were used (not sticking).
+    shape: the windows' shape ("hann" or "boxcar").
+    contributions: per base parameter, the RMS of its term in the equations
+      over the RMS of their input side: how much of the log it explains (a
+      parameter at 1e-4 of it is barely seen, however small its error bar).
     window: their length, s.
     prior_values: the prior model's base parameters (B,).
     """
@@ -108,6 +112,7 @@ class Identification:
     prior_values: np.ndarray
     equations: int = 0
     shape: str = "hann"
+    contributions: np.ndarray = field(default_factory=lambda: np.zeros(0))
     notes: list[str] = field(default_factory=list)
 
     @property
@@ -137,17 +142,20 @@ class Identification:
             f"{self.base.count} base parameters ({int(self.excited.sum())} excited by this log):",
         ]
         width = max(len(name) for name in self.names)
-        for name, v, s, e, p in zip(
+        for name, v, s, e, p, c in zip(
             self.names,
             self.values,
             self.standard_errors,
             self.excited,
             self.prior_values,
+            self.contributions,
             strict=True,
         ):
             if e:
                 rel = f"{100 * s / abs(v):.2g} %" if v != 0 else "inf"
-                lines.append(f"  {name:<{width}}  {v: .6g}  ± {s:.2g}  ({rel})")
+                lines.append(
+                    f"  {name:<{width}}  {v: .6g}  ± {s:.2g}  ({rel}; explains {100 * c:.2g} %)"
+                )
             else:
                 lines.append(f"  {name:<{width}}  {p: .6g}  not excited: the prior's value")
         missing = self.base.unidentifiable()
@@ -404,6 +412,9 @@ def identify(
     values[excited] = estimate
     errors = np.full(base.count, np.nan)
     errors[excited] = np.sqrt(np.maximum(np.diag(covariance), 0.0))
+    contributions = np.sqrt(np.mean((rows_a * values) ** 2, axis=0)) / max(
+        float(np.sqrt(np.mean(rows_y**2))), np.finfo(float).tiny
+    )
     residual = rows_y - rows_a @ values
     rms = np.array([np.sqrt(np.mean(residual[joint_of == i] ** 2)) for i in range(n)])
     scale = np.array([np.sqrt(np.mean(rows_y[joint_of == i] ** 2)) for i in range(n)])
@@ -435,6 +446,7 @@ def identify(
         shape=shape,
         prior_values=prior_values,
         equations=int(used.sum()),
+        contributions=contributions,
     )
 
 
