@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -38,7 +40,7 @@ def files(tmp_path_factory):
     log = tmp / "excitation.csv"
     _write_log(log, run)
     prior = tmp / "prior.toml"
-    prior.write_text(PRIOR.format(*(LINKS.ndo_arm().parameters * 1.05)))
+    prior.write_text(PRIOR.format(*(float(v) for v in LINKS.ndo_arm().parameters * 1.05)))
     return run, str(log), str(prior), tmp
 
 
@@ -117,7 +119,7 @@ def test_subtract_friction_needs_a_friction_table(files, capsys):
 def test_bad_friction_tables_name_the_key(files, tmp_path, capsys, table, message):
     _, log, prior, _ = files
     bad = tmp_path / "bad.toml"
-    bad.write_text(open(prior).read() + table)
+    bad.write_text(Path(prior).read_text() + table)
     assert main(["estimate", log, "--arm", str(bad), "-o", str(tmp_path / "x.csv")]) == 2
     assert message in capsys.readouterr().err
 

@@ -93,13 +93,18 @@ def test_subtracted_friction_leaves_little(identified, validation_log):
     assert np.all(left <= 0.10 * removed), (left, removed)
 
 
-def test_gravity_is_not_identifiable_on_a_horizontal_arm():
+def test_a_horizontal_arm_identifies_no_gravity():
+    # g1 and g2 are parameters of the two-link model, so a horizontal arm identifies them as 0
+    # (their columns, cos θ1 and cos(θ1 + θ2), are there whatever the gravity); a 5 % prior
+    # does not leak into them.
     links = mujoco_arm.Links(g=0.0)
     run = _run(EXCITATION, 8.0, links=links)
-    result = identify(links.ndo_arm(), run.theta, run.dtheta, run.u, t=run.t)
-    assert set(result.base.unidentifiable()) == {"g1", "g2"}
-    assert result.arm.g1 == 0.0 and result.arm.g2 == 0.0
-    assert "not identifiable from any motion: g1, g2" in result.report()
+    prior = LINKS.ndo_arm()  # with gravity: g1 = 4.1 N·m
+    result = identify(prior, run.theta, run.dtheta, run.u, t=run.t)
+    assert abs(result.arm.g1) < 1e-3 * prior.g1 and abs(result.arm.g2) < 1e-3 * prior.g2
+    truth = links.ndo_arm()
+    for name in ("j1", "j2", "j3", "x"):
+        assert getattr(result.arm, name) == pytest.approx(getattr(truth, name), rel=0.02)
 
 
 def test_a_log_that_does_not_move_a_joint_reports_what_it_cannot_tell():

@@ -647,7 +647,7 @@ def _friction(path: str, loc: _Locator, values: dict, arm: ndo.Arm) -> JointFric
                 path,
                 line,
                 col,
-                f"[friction] {key} of joint {i + 1} = {terms[key][i]!r} must be finite and >= 0",
+                f"[friction] {key} of joint {i + 1} = {float(terms[key][i])!r} must be finite and >= 0",
             )
     if not np.all(np.isfinite(terms["offset"])):
         line, col = loc.key("friction", "offset")

@@ -265,10 +265,13 @@ def _excited(scaled: np.ndarray, tolerance: float) -> np.ndarray:
     while keep.any():
         idx = np.flatnonzero(keep)
         try:
-            inverse = np.linalg.inv(gram[np.ix_(idx, idx)])
-            distance = 1.0 / np.sqrt(np.maximum(np.diag(inverse), 0.0))
+            diagonal = np.diag(np.linalg.inv(gram[np.ix_(idx, idx)]))
         except np.linalg.LinAlgError:
-            distance = np.zeros(idx.size)
+            diagonal = np.full(idx.size, np.inf)
+        # (G⁻¹)_jj = 1 / distance²; a singular G gives huge, infinite or
+        # (by rounding) negative entries, all of which mean "dependent".
+        with np.errstate(divide="ignore", invalid="ignore"):
+            distance = np.where(diagonal > 0, 1.0 / np.sqrt(diagonal), 0.0)
         worst = int(np.argmin(distance))
         if distance[worst] >= tolerance:
             break
