@@ -643,11 +643,12 @@ def _friction(path: str, loc: _Locator, values: dict, arm: ndo.Arm) -> JointFric
         if bad.size:
             line, col = loc.key("friction", key)
             i = int(bad[0])
+            value = float(terms[key][i])
             raise FileError(
                 path,
                 line,
                 col,
-                f"[friction] {key} of joint {i + 1} = {float(terms[key][i])!r} must be finite and >= 0",
+                f"[friction] {key} of joint {i + 1} = {value!r} must be finite and >= 0",
             )
     if not np.all(np.isfinite(terms["offset"])):
         line, col = loc.key("friction", "offset")

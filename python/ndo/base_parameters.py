@@ -106,13 +106,30 @@ class BaseParameters:
         pi = np.asarray(pi, dtype=np.float64)
         return pi[self.independent] + self.regrouping @ pi[self.dependent]
 
-    def full(self, beta: np.ndarray, prior: np.ndarray) -> np.ndarray:
-        """A full parameter vector with these base parameters: the dependent
-        ones taken from the prior (they cannot be known), the independent
-        ones solved from β. It has the same dynamics as any other."""
-        pi = np.array(prior, dtype=np.float64)
-        pi[self.independent] = np.asarray(beta) - self.regrouping @ pi[self.dependent]
-        return pi
+    def full(
+        self, beta: np.ndarray, prior: np.ndarray, scale: np.ndarray | None = None
+    ) -> np.ndarray:
+        """A full parameter vector with these base parameters, as close to the
+        prior as they allow: the change Δ = π − prior of least Σ (Δ_k / s_k)²
+        with β(prior + Δ) = β,
+
+            Δ = S² Aᵀ (A S² Aᵀ)⁻¹ (β − A prior),   A = [1 K] (β = A π),
+
+        so that a regrouped difference is shared among the parameters of its
+        combination in proportion to their scales s (default: all 1) rather
+        than put on the one kept. With s = |prior| a prior wrong by the same
+        factor everywhere is corrected by that factor everywhere. Every such
+        vector has the same dynamics; the choice only keeps the bodies as
+        physical as the prior's."""
+        prior = np.asarray(prior, dtype=np.float64)
+        a = np.zeros((self.count, prior.size))
+        a[np.arange(self.count), self.independent] = 1.0
+        a[:, self.dependent] = self.regrouping
+        s2 = np.ones(prior.size) if scale is None else np.asarray(scale, dtype=np.float64) ** 2
+        gap = np.asarray(beta, dtype=np.float64) - a @ prior
+        weighted = a * s2
+        change = weighted.T @ np.linalg.solve(weighted @ a.T, gap)
+        return prior + change
 
     def columns(self, phi: np.ndarray) -> np.ndarray:
         """Φ_I: the base regressor, the columns of Φ (…, P) that are kept."""

@@ -52,6 +52,7 @@ import numpy as np
 import ndo
 from ndo import friction_model
 from ndo.base_parameters import ZERO_COLUMN, BaseParameters
+from ndo.consistent_parameters import consistent_full
 from ndo.friction_model import JointFriction
 from ndo.noise import noise_level
 
@@ -423,16 +424,35 @@ def identify(
     scale = np.array([np.sqrt(np.mean(rows_y[joint_of == i] ** 2)) for i in range(n)])
     relative = np.where(scale > 0, rms / np.where(scale > 0, scale, 1.0), np.inf)
 
-    full = base.full(values, prior_full)
+    scale = _parameter_scales(prior_full, arm)
+    full = base.full(values, prior_full, scale)
     p = len(arm.parameter_names)
+    notes = []
     try:
         identified = arm.with_parameters(full[:p])
-    except ndo.NdoError as err:
-        raise IdentificationError(
-            f"the identified parameters do not make a physically consistent arm ({err}); "
-            "refused rather than projected. A longer or richer excitation (ndo excite) or a "
-            "closer prior usually fixes it"
-        ) from err
+    except ndo.NdoError as first:
+        if not isinstance(arm, ndo.SerialArm):
+            raise IdentificationError(
+                f"the identified parameters do not make a physically consistent arm ({first}); "
+                "refused rather than projected. A longer or richer excitation (ndo excite) or "
+                "a closer prior usually fixes it"
+            ) from first
+        # The split of each regrouped combination among its parameters is free: choose
+        # one that makes every body consistent, then meet β exactly.
+        projected = consistent_full(base, values, prior_full, scale, n)
+        full = base.full(values, projected, scale)
+        try:
+            identified = arm.with_parameters(full[:p])
+        except ndo.NdoError as err:
+            raise IdentificationError(
+                f"no physically consistent bodies have the identified base parameters ({err}); "
+                "refused rather than projected onto the consistent set, which would change "
+                "the dynamics. A longer or richer excitation (ndo excite) usually fixes it"
+            ) from err
+        notes.append(
+            f"the split of the regrouped parameters was moved from the prior's to make every "
+            f"body consistent ({first}); the dynamics are those of the base parameters"
+        )
     friction = JointFriction.from_parameters(full[p:], n)
     return Identification(
         arm=identified,
@@ -450,7 +470,22 @@ def identify(
         prior_values=prior_values,
         equations=int(used.sum()),
         contributions=contributions,
+        notes=notes,
     )
+
+
+def _parameter_scales(prior: np.ndarray, arm: ndo.Arm) -> np.ndarray:
+    """How much each parameter may move when a regrouped difference is shared
+    out (``BaseParameters.full``): its prior's magnitude, or for a parameter
+    the prior puts at 0 (a product of inertia, a centred first moment) a
+    thousandth of the largest of its body's, so that it moves a little."""
+    scale = np.abs(prior)
+    if isinstance(arm, ndo.SerialArm):
+        n = arm.dof
+        bodies = scale[: 10 * n].reshape(n, 10)
+        floor = 1e-3 * bodies.max(axis=1, keepdims=True)
+        scale[: 10 * n] = np.maximum(bodies, floor).ravel()
+    return np.where(scale > 0, scale, 1e-3 * max(float(scale.max()), 1.0))
 
 
 def _solve(a: np.ndarray, y: np.ndarray, weights: np.ndarray) -> np.ndarray:
