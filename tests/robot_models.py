@@ -11,8 +11,11 @@ import importlib.metadata
 import pathlib
 from collections.abc import Callable
 
+import numpy as np
 import pinocchio as pin
 import pytest
+
+import ndo
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
@@ -54,3 +57,31 @@ def pinocchio_model(path: str, locked: list[str]) -> pin.Model:
         ids = [model.getJointId(name) for name in locked]
         model = pin.buildReducedModel(model, ids, pin.neutral(model))
     return model
+
+
+def robot_pair(name: str, armature_seed: int) -> tuple[str, pin.Model, ndo.SerialArm]:
+    """The file of robot `name`, Pinocchio's model and ndo's arm of it, both with the same
+    random armature (drawn from `armature_seed`)."""
+    path_of, tip, locked = ROBOTS[name]
+    path = path_of()
+    model = pinocchio_model(path, locked)
+    armature = np.random.default_rng(armature_seed).uniform(0.0, 0.2, model.nv)
+    model.armature = armature
+    return path, model, ndo.SerialArm.from_urdf(path, tip=tip, armature=armature)
+
+
+def random_states(model: pin.Model, rng: np.random.Generator, count: int):
+    """`count` states (q, q̇, q̈): positions within the joint limits (and ±π), velocities
+    of up to 3 and accelerations of up to 5 per joint."""
+    lower = np.maximum(model.lowerPositionLimit, -np.pi)
+    upper = np.minimum(model.upperPositionLimit, np.pi)
+    for _ in range(count):
+        q = rng.uniform(lower, upper)
+        dq = rng.uniform(-3.0, 3.0, model.nv)
+        ddq = rng.uniform(-5.0, 5.0, model.nv)
+        yield q, dq, ddq
+
+
+def relative_error(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a − b| over max |b|."""
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))

@@ -18,36 +18,23 @@ import pinocchio as pin
 import pytest
 
 import ndo
-from robot_models import ROBOTS, pinocchio_model
+from robot_models import ROBOTS, random_states, relative_error, robot_pair
 
 STATES = 1000
 TOLERANCE = 1e-10
 
 
-def _rel(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+_rel = relative_error
 
 
 @pytest.fixture(scope="module", params=sorted(ROBOTS))
 def robot(request):
-    path_of, tip, locked = ROBOTS[request.param]
-    path = path_of()
-    model = pinocchio_model(path, locked)
-    rng = np.random.default_rng(20261213)
-    armature = rng.uniform(0.0, 0.2, model.nv)
-    model.armature = armature
-    arm = ndo.SerialArm.from_urdf(path, tip=tip, armature=armature)
+    path, model, arm = robot_pair(request.param, 20261213)
     return request.param, path, model, arm
 
 
 def _states(model: pin.Model, rng: np.random.Generator):
-    lower = np.maximum(model.lowerPositionLimit, -np.pi)
-    upper = np.minimum(model.upperPositionLimit, np.pi)
-    for _ in range(STATES):
-        q = rng.uniform(lower, upper)
-        dq = rng.uniform(-3.0, 3.0, model.nv)
-        ddq = rng.uniform(-5.0, 5.0, model.nv)
-        yield q, dq, ddq
+    return random_states(model, rng, STATES)
 
 
 def test_joints_names_and_limits_follow_the_file(robot):

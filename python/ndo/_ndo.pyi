@@ -148,6 +148,20 @@ class Arm:
         self, theta: _Joints, dtheta: _Joints, u: _Joints, d: _Joints | None = None
     ) -> _Vector:
         """q̈ = M(q)⁻¹ (u + d − G), shape (n,); d defaults to zeros."""
+    @property
+    def parameters(self) -> _Vector:
+        """π, the parameters the dynamics are linear in, shape (P,): (j1, j2,
+        j3, x, g1, g2), or per body m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy,
+        I_xz, I_yz, I_zz about its frame's origin, then the armature."""
+    @property
+    def parameter_names(self) -> list[str]:
+        """The names of π's entries: "j1" …, or "m_1", "mcx_1", … "armature_n"."""
+    def regressor(self, theta: _Array, dtheta: _Array, ddtheta: _Array) -> _Matrix:
+        """Φ with M q̈ + C q̇ + g = Φ π: (n, P) for (n,) states, (T, n, P) for
+        time-first (T, n) ones."""
+    def momentum_regressor(self, theta: _Array, dtheta: _Array) -> tuple[_Matrix, _Matrix]:
+        """(Y_p, Y_beta) with M q̇ = Y_p π and g − Cᵀ q̇ = Y_beta π, each (n, P)
+        or (T, n, P)."""
 
 @final
 class TwoLinkArm(Arm):
@@ -199,6 +213,8 @@ class TwoLinkArm(Arm):
         """J̄(θ) of eq. (21), with J = [[1, 1], [0, 1]] J̄ [[1, 0], [1, 1]]."""
     def coriolis(self, theta: _Pair, dtheta: _Pair) -> _Matrix:
         """C(θ, θ̇) with C θ̇ the velocity part of G and J̇ − 2C skew, (2, 2)."""
+    def with_parameters(self, parameters: _Array) -> TwoLinkArm:
+        """The arm of the parameters (j1, j2, j3, x, g1, g2)."""
     def __eq__(self, value: object, /) -> bool: ...
 
 @final
@@ -306,6 +322,9 @@ class SerialArm(Arm):
         """τ = M q̈ + C q̇ + g by Newton–Euler, shape (n,)."""
     def body_pose(self, theta: _Joints, body: int) -> _Matrix:
         """Body `body`'s frame in the base frame at q, 4×4 homogeneous."""
+    def with_parameters(self, parameters: _Array) -> SerialArm:
+        """The same joints, limits, gravity and URDF data with the bodies and
+        armature of `parameters` (ordered as `parameters`)."""
     def __eq__(self, value: object, /) -> bool: ...
 
 @final

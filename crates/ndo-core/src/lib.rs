@@ -41,6 +41,10 @@
 //!   Chen's observer ([`Chen`], eqs. 9–19) with four discretizations
 //!   ([`Method`]); [`stability_limit`] answers the stability questions
 //!   without building an observer;
+//! - the dynamics as linear functions of the parameters, for identification:
+//!   [`SerialArm::inverse_dynamics_regressor`] and
+//!   [`SerialArm::momentum_regressor`] over [`InertialParameters`] (as
+//!   [`Regressor`]s), and the same for the [`TwoLinkArm`];
 //! - what only the paper's arm has: the [`Certificate`] of eqs. 17 and 23–29;
 //! - velocity filters ([`Filter`], [`LowPass`]), and the [`BasicObserver`] (3) for reference.
 //!
@@ -63,8 +67,9 @@ pub use filter::{
     Butterworth2, Filter, FilteredDifference, Identity, LowPass, LowPass1, LowPassSpec,
 };
 pub use model::{
-    Arm, Body, Bounded, DhConvention, DhRow, InertiaBounds, Joint, JointKind, JointLimits,
-    RegionCertificate, SerialArm, Transform,
+    Arm, BODY_PARAMETER_NAMES, BODY_PARAMETERS, Body, Bounded, DhConvention, DhRow, InertiaBounds,
+    InertialParameters, Joint, JointKind, JointLimits, RegionCertificate, Regressor, SerialArm,
+    Transform,
 };
 pub use numerics::expm;
 pub use observer::{

@@ -38,7 +38,8 @@ type Method<'a, T> = &'a dyn Fn(&SVector<T, 7>, &SVector<T, 7>) -> T;
 
 fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
     let mut sink = T::zero();
-    let methods: [(&str, Method<T>); 12] = [
+    let parameters = arm.parameters();
+    let methods: [(&str, Method<T>); 15] = [
         ("inertia", &|q, _| arm.inertia(q)[(0, 0)]),
         ("inertia_and_inverse", &|q, _| {
             arm.inertia_and_inverse(q)
@@ -67,6 +68,14 @@ fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
             let (p, beta) = arm.momentum_and_drift(q, dq);
             p[1] + beta[6]
         }),
+        ("inverse_dynamics_regressor", &|q, dq| {
+            arm.inverse_dynamics_regressor(q, dq, dq).apply(&parameters)[2]
+        }),
+        ("momentum_regressor", &|q, dq| {
+            let (p, beta) = arm.momentum_regressor(q, dq);
+            p.bodies[6][(3, 4)] + beta.apply(&parameters)[0]
+        }),
+        ("parameters", &|_, _| arm.parameters().bodies[2][7]),
     ];
     for (name, method) in methods {
         let n = allocations_of(|| {

@@ -9,6 +9,7 @@ use crate::base_arm::PyArm;
 use crate::convert::{Reduced, finite_result, finite_vector, matrix, py_repr};
 use crate::dispatch::AnyArm;
 use crate::errors::NdoResult;
+use crate::regressor::{Linear, parameter_argument};
 
 /// A two-link planar arm with inertia parameters j1, j2, j3, x and gravity
 /// coefficients g1, g2 (eq. 15). J(θ) is positive definite for every θ.
@@ -124,6 +125,19 @@ impl PyTwoLinkArm {
             py,
             &finite_result(self.inner.coriolis(&th, &w), "C(theta, dtheta)")?,
         ))
+    }
+
+    /// The arm of the parameters (j1, j2, j3, x, g1, g2), as `parameters`
+    /// gives them; ParameterError unless J(θ) is positive definite.
+    fn with_parameters<'py>(
+        slf: &Bound<'py, Self>,
+        parameters: &Bound<'py, PyAny>,
+    ) -> NdoResult<Bound<'py, Self>> {
+        let values = parameter_argument(parameters, <TwoLinkArm<f64> as Linear<2>>::PARAMETERS)?;
+        Ok(Self::create(
+            slf.py(),
+            slf.get().inner.with_values(&values)?,
+        )?)
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {

@@ -9,7 +9,8 @@ use pyo3::prelude::*;
 use crate::convert::{array1, finite, finite_result, finite_vector, matrix, vector_or};
 use crate::dispatch::AnyArm;
 use crate::dispatch::with_arm;
-use crate::errors::input;
+use crate::errors::{NdoResult, input};
+use crate::regressor::{Linear, evaluate};
 
 /// The base class of ndo's arms (TwoLinkArm, SerialArm): the rigid-arm
 /// dynamics M(q) q̈ + C(q, q̇) q̇ + g(q) = τ + d of n joints
@@ -112,6 +113,61 @@ impl PyArm {
         dtheta: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.velocity_product(py, theta, dtheta, Product::Bias)
+    }
+
+    /// The parameters π the dynamics are linear in, shape (P,): for a
+    /// TwoLinkArm (j1, j2, j3, x, g1, g2); for a SerialArm ten per body
+    /// (m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz, about
+    /// the body frame's origin in its axes), then the armature per joint
+    /// (docs/theory.md §15).
+    #[getter]
+    fn parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        with_arm!(&self.arm, a, N => PyArray1::from_vec(py, Linear::<N>::parameter_values(a)))
+    }
+
+    /// The names of the parameters, in their order: "j1" … "g2", or
+    /// "m_1", "mcx_1", … "izz_n", "armature_1", … "armature_n" (joints
+    /// numbered from 1).
+    #[getter]
+    fn parameter_names(&self) -> Vec<String> {
+        with_arm!(&self.arm, a, N => Linear::<N>::parameter_names(a))
+    }
+
+    /// Φ with M(q) q̈ + C(q, q̇) q̇ + g(q) = Φ(q, q̇, q̈) π (π = `parameters`):
+    /// shape (n, P) for (n,) states, (T, n, P) for time-first (T, n) ones,
+    /// computed without the GIL.
+    fn regressor<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+        ddtheta: &Bound<'py, PyAny>,
+    ) -> NdoResult<Bound<'py, PyAny>> {
+        with_arm!(&self.arm, a, N => {
+            let inputs = [(theta, "theta"), (dtheta, "dtheta"), (ddtheta, "ddtheta")];
+            let [phi] = evaluate::<N, 3, 1>(py, inputs, Linear::<N>::parameter_count(a), |s, out| {
+                Linear::<N>::regressor_into(a, s, out)
+            })?;
+            Ok(phi)
+        })
+    }
+
+    /// (Y_p, Y_beta) with M(q) q̇ = Y_p π and g(q) − Cᵀ(q, q̇) q̇ = Y_beta π,
+    /// the momentum observer's P and β: each (n, P) for (n,) states,
+    /// (T, n, P) for time-first (T, n) ones.
+    fn momentum_regressor<'py>(
+        &self,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        dtheta: &Bound<'py, PyAny>,
+    ) -> NdoResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        with_arm!(&self.arm, a, N => {
+            let inputs = [(theta, "theta"), (dtheta, "dtheta")];
+            let [p, beta] = evaluate::<N, 2, 2>(py, inputs, Linear::<N>::parameter_count(a), |s, out| {
+                Linear::<N>::momentum_regressor_into(a, s, out)
+            })?;
+            Ok((p, beta))
+        })
     }
 
     /// q̈ = M(q)⁻¹ (u + d − G(q, q̇)), shape (n,); d defaults to zeros.

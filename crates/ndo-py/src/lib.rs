@@ -18,6 +18,7 @@ mod lyapunov;
 mod metrics;
 mod observer;
 mod region_certificate;
+mod regressor;
 mod serial_arm;
 mod sim;
 mod urdf_source;

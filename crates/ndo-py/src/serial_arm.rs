@@ -15,6 +15,7 @@ use crate::convert::{array1, finite_vector, py_repr, table};
 use crate::dispatch::with_serial;
 use crate::dispatch::{AnyArm, MAX_JOINTS, SerialBuilder};
 use crate::errors::{NdoResult, parameter};
+use crate::regressor::{Linear, parameter_argument};
 use crate::urdf_source::{UrdfBuild, UrdfSource};
 
 /// Where the joint frames come from.
@@ -54,6 +55,24 @@ struct SerialSpec {
     armature: Vec<f64>,
     /// (lower, upper, velocity, effort) per joint.
     limits: Vec<[f64; 4]>,
+}
+
+impl SerialSpec {
+    /// The same spec with the bodies and armature of an arm (its bodies in
+    /// their body frames), for the accessors of an arm from
+    /// `with_parameters`.
+    fn with_bodies(&self, bodies: &[Body<f64>], armature: &[f64]) -> Self {
+        Self {
+            mass: bodies.iter().map(|b| b.mass).collect(),
+            com: bodies.iter().flat_map(|b| b.com.iter().copied()).collect(),
+            inertia: bodies
+                .iter()
+                .flat_map(|b| b.inertia.transpose().iter().copied().collect::<Vec<_>>())
+                .collect(),
+            armature: armature.to_vec(),
+            ..self.clone()
+        }
+    }
 }
 
 fn vec3(v: &[f64], i: usize) -> Vector3<f64> {
@@ -277,6 +296,16 @@ pub struct PySerialArm {
     spec: Arc<SerialSpec>,
     /// Where the arm came from, if it was read from URDF.
     urdf: Option<Arc<UrdfSource>>,
+    /// The arm and parameters `with_parameters` made this one of, if it did.
+    derived: Option<Derived>,
+}
+
+/// What `with_parameters` made an arm of: the arm as built by a
+/// constructor (so that it pickles as that constructor's arguments) and
+/// the new parameters.
+struct Derived {
+    original: Py<PySerialArm>,
+    parameters: Vec<f64>,
 }
 
 impl PySerialArm {
@@ -285,6 +314,7 @@ impl PySerialArm {
         Ok(PyClassInitializer::from(PyArm::of(arm)).add_subclass(Self {
             spec: Arc::new(spec),
             urdf: None,
+            derived: None,
         }))
     }
 
@@ -343,6 +373,7 @@ impl PySerialArm {
         Ok(PyClassInitializer::from(PyArm::of(arm)).add_subclass(Self {
             spec: Arc::new(spec),
             urdf: Some(Arc::new(source)),
+            derived: None,
         }))
     }
 }
@@ -664,6 +695,45 @@ impl PySerialArm {
         }, unreachable_arm())
     }
 
+    /// The same joints, limits, gravity and tip (and URDF names, damping and
+    /// friction) with the bodies and armature of `parameters` (as
+    /// `arm.parameters` orders them): body j gets m, c = (m c)/m and the
+    /// inertia about c, I − m (|c|² 1 − c cᵀ). Raises ParameterError naming
+    /// the body (`joint`) and the value for an inconsistent body, a
+    /// massless one with a first moment, a negative armature or an M(q) that
+    /// is not positive definite; InputError for a wrong length.
+    fn with_parameters<'py>(
+        slf: &Bound<'py, Self>,
+        parameters: &Bound<'py, PyAny>,
+    ) -> NdoResult<Bound<'py, Self>> {
+        let py = slf.py();
+        let me = slf.get();
+        let arm = &slf.as_super().get().arm;
+        let count = with_serial!(arm, a, N => Linear::<N>::parameter_count(a), 0);
+        let values = parameter_argument(parameters, count)?;
+        let (arm, spec) = with_serial!(arm, a, N => {
+            let new = a.with_values(&values)?;
+            let spec = me.spec.with_bodies(new.bodies(), new.armature().as_slice());
+            (AnyArm::from(new), spec)
+        }, return unreachable_arm().map_err(Into::into));
+        let original = match &me.derived {
+            Some(d) => d.original.clone_ref(py),
+            None => slf.clone().unbind(),
+        };
+        let derived = Self {
+            spec: Arc::new(spec),
+            urdf: me.urdf.clone(),
+            derived: Some(Derived {
+                original,
+                parameters: values,
+            }),
+        };
+        Ok(Bound::new(
+            py,
+            PyClassInitializer::from(PyArm::of(arm)).add_subclass(derived),
+        )?)
+    }
+
     fn __eq__(slf: &Bound<'_, Self>, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PySerialArm>()
@@ -690,6 +760,14 @@ impl PySerialArm {
         let py = slf.py();
         let s = &slf.get().spec;
         let rebuild = py.import("ndo._ndo")?.getattr("_rebuild")?;
+        if let Some(d) = &slf.get().derived {
+            // The original pickles as its constructor's arguments; its
+            // bound `with_parameters` pickles as that arm and the name.
+            let method = d.original.bind(py).getattr("with_parameters")?;
+            let args = PyTuple::new(py, [PyArray1::from_slice(py, &d.parameters)])?;
+            let call = (method, args, PyDict::new(py)).into_pyobject(py)?;
+            return PyTuple::new(py, [rebuild, call.into_any()]);
+        }
         if let Some(u) = &slf.get().urdf {
             let kwargs = PyDict::new(py);
             kwargs.set_item("base", &u.base)?;

@@ -6,6 +6,6 @@ mod serial;
 
 pub use arm::{Arm, InertiaBounds};
 pub use serial::{
-    Body, Bounded, DhConvention, DhRow, Joint, JointKind, JointLimits, RegionCertificate,
-    SerialArm, Transform,
+    BODY_PARAMETER_NAMES, BODY_PARAMETERS, Body, Bounded, DhConvention, DhRow, InertialParameters,
+    Joint, JointKind, JointLimits, RegionCertificate, Regressor, SerialArm, Transform,
 };

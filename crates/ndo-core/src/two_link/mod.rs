@@ -3,6 +3,7 @@
 
 mod arm;
 mod certificate;
+mod regressor;
 
 pub use arm::{LinkParameters, TwoLinkArm};
 pub use certificate::{Certificate, design_gain, lyapunov, lyapunov_rate, lyapunov_rate_matrix};

@@ -2,7 +2,7 @@
 
 use core::ops::Add;
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SVector, Vector3};
 
 use super::Transform;
 use super::spatial::{Force, Motion};
@@ -51,6 +51,41 @@ impl<T: Scalar> Body<T> {
     pub fn from_inertial(mass: T, origin: &Transform<T>, inertia: Matrix3<T>) -> Self {
         let r = origin.rotation();
         Self::new(mass, *origin.translation(), r * inertia * r.transpose())
+    }
+
+    /// The body whose inertial parameters about its frame's origin are π
+    /// (docs/theory.md §15): m = π_0, c = h/m with h = (π_1, π_2, π_3), and
+    /// I_c = Ī − m (|c|² 1 − c cᵀ) = Ī − (|h|² 1 − h hᵀ)/m (the parallel-axis
+    /// theorem undone). A massless body must have h = 0 and Ī = 0. Not
+    /// validated beyond that: the arm's constructor checks the body.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming `"parameters"` for a non-finite
+    /// entry, `"first_moment"` for a massless body with h ≠ 0 (the value is
+    /// its largest |h_k|).
+    pub(super) fn from_parameters(pi: &SVector<T, 10>, index: usize) -> Result<Self, Error> {
+        require_all_finite("parameters", Some(index), pi.iter().copied())?;
+        let m = pi[0];
+        let h = Vector3::new(pi[1], pi[2], pi[3]);
+        let about_origin = Matrix3::new(
+            pi[4], pi[5], pi[7], //
+            pi[5], pi[6], pi[8], //
+            pi[7], pi[8], pi[9],
+        );
+        if m == T::zero() {
+            if h.amax() > T::zero() {
+                return Err(Error::InvalidParameter {
+                    name: "first_moment",
+                    index: Some(index),
+                    value: h.amax().to_f64(),
+                    requirement: "must be zero for a massless body (value: its largest |m c_k|)",
+                });
+            }
+            // Body::validated refuses a non-zero inertia here, by name.
+            return Ok(Self::new(m, Vector3::zeros(), about_origin));
+        }
+        let steiner = (Matrix3::identity() * h.norm_squared() - h * h.transpose()) / m;
+        Ok(Self::new(m, h / m, about_origin - steiner))
     }
 
     /// The body if it is consistent, with its inertia made exactly symmetric;
@@ -168,6 +203,47 @@ impl<T: Scalar> SpatialInertia<T> {
             first_moment: r * self.first_moment,
             rotational: r * self.rotational * r.transpose(),
         }
+    }
+
+    /// The ten inertial parameters (docs/theory.md §15), in the order
+    /// [m, h_x, h_y, h_z, Ī_xx, Ī_xy, Ī_yy, Ī_xz, Ī_yz, Ī_zz].
+    pub(super) fn parameters(&self) -> SVector<T, 10> {
+        let (h, r) = (&self.first_moment, &self.rotational);
+        SVector::from([
+            self.mass,
+            h[0],
+            h[1],
+            h[2],
+            r[(0, 0)],
+            r[(0, 1)],
+            r[(1, 1)],
+            r[(0, 2)],
+            r[(1, 2)],
+            r[(2, 2)],
+        ])
+    }
+
+    /// The inertia whose parameters ([`Self::parameters`]) are the unit
+    /// vector e_k: I = Σ_k π_k basis(k), so that any product I m is
+    /// Σ_k π_k (basis(k) m), the linearity the regressors are built on.
+    /// An off-diagonal parameter sets both of its symmetric entries.
+    pub(super) fn basis(k: usize) -> Self {
+        let mut unit = Self::zero();
+        let mut set = |r: usize, c: usize| {
+            unit.rotational[(r, c)] = T::one();
+            unit.rotational[(c, r)] = T::one();
+        };
+        match k {
+            0 => unit.mass = T::one(),
+            1..=3 => unit.first_moment[k - 1] = T::one(),
+            4 => set(0, 0),
+            5 => set(0, 1),
+            6 => set(1, 1),
+            7 => set(0, 2),
+            8 => set(1, 2),
+            _ => set(2, 2),
+        }
+        unit
     }
 
     /// The mass.

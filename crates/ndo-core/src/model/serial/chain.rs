@@ -150,13 +150,28 @@ impl<T: Scalar, const N: usize> SerialArm<T, N> {
             });
         }
         let mut joints = joints;
-        let mut bodies = bodies;
         for i in 0..N {
             joints[i] = joints[i].validated(i)?;
-            bodies[i] = bodies[i].validated(i)?;
             limits[i].validated(i)?;
         }
         require_all_finite("gravity", None, gravity.iter().copied())?;
+        Self::with_validated_joints(joints, bodies, gravity, armature, limits)
+    }
+
+    /// [`SerialArm::from_parts`] for joints, limits and gravity already
+    /// validated (an arm's own): they are kept bit for bit, as validating a
+    /// unit axis again could change it by a rounding error.
+    pub(super) fn with_validated_joints(
+        joints: [Joint<T>; N],
+        bodies: [Body<T>; N],
+        gravity: Vector3<T>,
+        armature: SVector<T, N>,
+        limits: [JointLimits<T>; N],
+    ) -> Result<Self, Error> {
+        let mut bodies = bodies;
+        for (i, body) in bodies.iter_mut().enumerate() {
+            *body = body.validated(i)?;
+        }
         require_each("armature", &armature, require_non_negative)?;
         let motions = joints.map(|j| JointMotion::new(&j));
         let inertias = bodies.map(|b| SpatialInertia::of_body(&b));

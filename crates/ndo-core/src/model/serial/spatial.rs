@@ -11,7 +11,7 @@
 
 use core::ops::{Add, Mul};
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use crate::Scalar;
 
@@ -47,6 +47,27 @@ impl<T: Scalar> Motion<T> {
         Self {
             angular: self.angular,
             linear: self.linear + self.angular.cross(r),
+        }
+    }
+
+    /// The same motion in the axes of a frame whose orientation in the
+    /// current axes is R: (Rᵀ ω, Rᵀ v), about the same point.
+    #[inline(always)]
+    pub(super) fn in_axes(&self, r: &Matrix3<T>) -> Self {
+        Self {
+            angular: r.tr_mul(&self.angular),
+            linear: r.tr_mul(&self.linear),
+        }
+    }
+
+    /// The spatial cross product for forces, m ×* f = (ω × n + v × f, ω × f)
+    /// (RBDA eq. 2.32): the rate of a force or momentum f carried along by
+    /// the motion m.
+    #[inline(always)]
+    pub(super) fn cross_force(&self, f: &Force<T>) -> Force<T> {
+        Force {
+            angular: self.angular.cross(&f.angular) + self.linear.cross(&f.linear),
+            linear: self.angular.cross(&f.linear),
         }
     }
 
