@@ -320,6 +320,12 @@ class SerialArm(Arm):
         """(n, 4): lower, upper, velocity, effort per joint."""
     def inverse_dynamics(self, theta: _Joints, dtheta: _Joints, ddtheta: _Joints) -> _Vector:
         """τ = M q̈ + C q̇ + g by Newton–Euler, shape (n,)."""
+    @property
+    def joint_origins(self) -> npt.NDArray[np.float64]:
+        """(n, 4, 4): each joint's frame at q = 0 in the body before it."""
+    @property
+    def joint_axes(self) -> _Matrix:
+        """(n, 3): each joint's unit axis in its own frame."""
     def body_pose(self, theta: _Joints, body: int) -> _Matrix:
         """Body `body`'s frame in the base frame at q, 4×4 homogeneous."""
     def with_parameters(self, parameters: _Array) -> SerialArm:

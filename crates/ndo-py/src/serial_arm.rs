@@ -679,6 +679,43 @@ impl PySerialArm {
         }, unreachable_arm())
     }
 
+    /// Each joint's frame at q = 0 in the frame of the body before it (URDF's
+    /// joint `<origin>`, with any fixed joints folded in), as an (n, 4, 4)
+    /// array of homogeneous matrices.
+    #[getter]
+    fn joint_origins<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        with_serial!(&slf.as_super().get().arm, a, N => {
+            let flat: Vec<f64> = a
+                .joints()
+                .iter()
+                .flat_map(|j| {
+                    let m = j.origin.to_homogeneous();
+                    (0..16).map(move |k| m[(k / 4, k % 4)])
+                })
+                .collect();
+            Ok(Array3::from_shape_vec((N, 4, 4), flat)
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+                .into_pyarray(py))
+        }, unreachable_arm())
+    }
+
+    /// Each joint's unit axis in its own frame (URDF's `<axis>`), shape (n, 3).
+    #[getter]
+    fn joint_axes<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        with_serial!(&slf.as_super().get().arm, a, N => {
+            let flat: Vec<f64> = a.joints().iter().flat_map(|j| j.axis.normalize().iter().copied().collect::<Vec<_>>()).collect();
+            Ok(Array2::from_shape_vec((N, 3), flat)
+                .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(e.to_string()))?
+                .into_pyarray(py))
+        }, unreachable_arm())
+    }
+
     /// Body i's frame in the base frame at q, as a 4×4 homogeneous matrix.
     fn body_pose<'py>(
         slf: &Bound<'py, Self>,
