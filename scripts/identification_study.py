@@ -19,13 +19,13 @@ import sys
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-import identification_logs as logs  # noqa: E402
-import mujoco_arm  # noqa: E402
-import mujoco_urdf as mu  # noqa: E402
-import ndo  # noqa: E402
-from ndo.excitation import design_excitation  # noqa: E402
+import identification_logs as logs
+import mujoco_arm
+import mujoco_urdf as mu
+import ndo
+from ndo.excitation import design_excitation
 
 SEEN = 1e-3
 C = 50.0
@@ -104,9 +104,10 @@ def study(name, true_arm, true_friction, excitation, validation, noise) -> None:
         return f"{x.min():.3g} – {x.max():.3g}"
 
     print(f"{name}, velocity noise {noise} rad/s ({result.equations} equations):")
+    worst = int(np.argmax(np.where(seen, relative, 0.0)))
     print(
         f"  base parameters seen: {int(seen.sum())} of {result.base.count}, worst error "
-        f"{100 * relative[seen].max():.3g} % ({result.names[int(np.argmax(np.where(seen, relative, 0)))][:40]})"
+        f"{100 * relative[worst]:.3g} % ({result.names[worst][:40]})"
     )
     print(f"  d̂ error identified / true: {span(error['i'] / error['t'])}")
     print(f"  whole error 5 % / identified: {span(error['o'] / error['i'])}")

@@ -1,27 +1,27 @@
 """Identify an arm's base parameters and joint friction from a log (docs/identification.md).
 
-The momentum-integral form
---------------------------
+The momentum-integral form (§4)
+-------------------------------
 With P = M(q) q̇ the generalized momentum and β = g(q) − Cᵀ(q, q̇) q̇, the
-dynamics M q̈ + C q̇ + g = u + d are Ṗ = u + d − β (docs/theory.md §8), and with
-d = −F(q̇) on a free-motion log (friction alone), over a window [t_a, t_b]
+dynamics M q̈ + C q̇ + g = u + d are Ṗ = u + d − β (docs/theory.md §11), and
+on a free-motion log d = −F(q̇), friction alone. Weighted by a window w(t)
+that vanishes at both ends of [t_a, t_b] and integrated by parts,
 
-    P(t_b) − P(t_a) + ∫ β dt + ∫ F(q̇) dt = ∫ u dt.
+    −∫ ẇ P dt + ∫ w (β + F) dt = ∫ w u dt,
 
-P, β and F are linear in the parameters, P = Y_P π, β = Y_β π, F = Φ_F φ
-(the arm's ``momentum_regressor`` and ``ndo.friction_model``), so each window
-gives one linear equation per joint:
+exactly. P, β and F are linear in the parameters (the arm's
+``momentum_regressor`` and ``ndo.friction_model``), so each window gives one
+linear equation per joint, from θ and θ̇ alone: no q̈. The Hann window
+sin²(π (t − t_a)/T) integrates P's velocity noise over the window instead of
+taking it at two instants; w ≡ 1 (``shape="boxcar"``) is the plain
+P(t_b) − P(t_a) + ∫ (β + F) dt = ∫ u dt. u is held over each period, so its
+integral is exact up to the trapezoid of w; the rest use the trapezoid over
+the samples, an O(h²) error. A joint's equation of a window in which it
+sticks (moves slower than ``slow_velocity``) is left out: static friction is
+not F(q̇).
 
-    [Y_P(t_b) − Y_P(t_a) + ∫ Y_β dt,  ∫ Φ_F dt] [π; φ] = ∫ u dt
-
-It needs θ and θ̇ only: no q̈, so no differentiated noise, and no filter whose
-cutoff must be tuned to the motion (the filtered form needs both). u is held
-over each period, so ∫ u dt = Σ h_k u_k is exact; the other integrals use the
-trapezoid on the samples, an O(h²) error. Adjacent windows share their
-endpoints, so the noise in P does not accumulate along the log.
-
-The fit
--------
+The fit (§4)
+------------
 Only base parameters are fitted (``ndo.base_parameters``). A base parameter
 whose column the log leaves (nearly) a combination of the others is not
 excited by this log: it is held at the prior model's value and reported.
@@ -31,15 +31,18 @@ joint's residual standard deviation, which also gives the standard errors.
 The condition number is that of the weighted regressor with its columns
 scaled to unit norm (independent of the parameters' units).
 
-Physical consistency
---------------------
-The full parameters keep the prior's values for the parameters that regroup
-into others and solve the rest from the base parameters. The identified arm
-is then built and checked like any arm (each body physically consistent, M(q)
-positive definite at the configurations sampled over the joint limits; for
-the two-link arm, J(θ) positive definite for every θ). If it fails, the
-identification is refused (``IdentificationError``): projecting onto the
-consistent set would hide that the log or the model is wrong.
+Physical consistency (§4)
+-------------------------
+The base parameters fix only combinations; the full parameters are chosen
+closest to the prior (``BaseParameters.full``), and if that leaves a body of
+a serial arm inconsistent, the split is chosen again with every body
+consistent (``ndo.consistent_parameters``): the dynamics are the same either
+way. The identified arm is then built and checked like any arm (bodies, and
+M(q) positive definite at the configurations sampled over the joint limits;
+for the two-link arm, J(θ) positive definite for every θ). If no consistent
+arm has the identified base parameters, the identification is refused
+(``IdentificationError``) rather than projected: changing base parameters
+would change the dynamics the log showed.
 """
 
 from __future__ import annotations
