@@ -197,17 +197,36 @@ def mujoco_text(text: str, locked: Sequence[str], *, fusestatic: bool = False) -
     return ET.tostring(root, encoding="unicode")
 
 
+@dataclass(frozen=True)
+class Obstacle:
+    """A contact for the plant: a sphere fixed to a link (radius, centre in the link's
+    frame) and a fixed sphere in the world it can hit (radius, centre in the base frame),
+    there from time start to end (s) and parked far away otherwise. Only these two collide:
+    the arm's own geometry is gone (``mujoco_text``)."""
+
+    link: str
+    radius: float
+    point: tuple[float, float, float]
+    obstacle: tuple[float, float, float]
+    obstacle_radius: float
+    start: float = 0.0
+    end: float = math.inf
+
+
 def build(
     robot: Robot,
     *,
     timestep: float = 2e-4,
     fusestatic: bool = False,
     friction_time_constant: float | None = None,
+    obstacles: Sequence[Obstacle] = (),
 ) -> tuple[mujoco.MjModel, mujoco.MjData]:
     """The robot in MuJoCo with one motor per chain joint (gear 1, unlimited), the joint
     damping, frictionloss and armature of ``robot``, and semi-implicit Euler without implicit
     damping at the given timestep. friction_time_constant: the frictionloss constraint's
-    time constant (solreffriction), s; MuJoCo's default (0.02 s) if None."""
+    time constant (solreffriction), s; MuJoCo's default (0.02 s) if None. obstacles: spheres
+    on links and in the world that the arm can hit (contype 1 on the link, conaffinity 1 in
+    the world, so that nothing else collides)."""
     arm = robot.arm()
     text = mujoco_text(robot.text(), arm.locked_joints, fusestatic=fusestatic)
     spec = mujoco.MjSpec.from_string(text)
@@ -230,6 +249,21 @@ def build(
         motor.set_to_motor()
         motor.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         motor.forcelimited = mujoco.mjtLimited.mjLIMITED_FALSE
+    for k, obstacle in enumerate(obstacles):
+        touch = spec.body(obstacle.link).add_geom()
+        touch.name = f"touch_{k}"
+        touch.type = mujoco.mjtGeom.mjGEOM_SPHERE
+        touch.size = [obstacle.radius, 0.0, 0.0]
+        touch.pos = list(obstacle.point)
+        touch.contype, touch.conaffinity = 1, 0
+        touch.mass = 0.0
+        touch.density = 0.0
+        wall = spec.worldbody.add_geom()
+        wall.name = f"obstacle_{k}"
+        wall.type = mujoco.mjtGeom.mjGEOM_SPHERE
+        wall.size = [obstacle.obstacle_radius, 0.0, 0.0]
+        wall.pos = list(obstacle.obstacle)
+        wall.contype, wall.conaffinity = 0, 1
     spec.option.timestep = timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
@@ -357,6 +391,12 @@ class Run:
     load: np.ndarray
     d_ideal: np.ndarray
     info: dict = field(default_factory=dict)
+    #: The contacts' part of d at t_k (their generalized force, the rest of qfrc_constraint
+    #: being frictionloss), and the contact force on the arm in the base frame with the
+    #: point it acts at (zeros without contact).
+    contact: np.ndarray | None = None
+    contact_force: np.ndarray | None = None
+    contact_point: np.ndarray | None = None
 
 
 def run_closed_loop(
@@ -372,6 +412,7 @@ def run_closed_loop(
     load: Load | None = None,
     ideal_gain: float | None = None,
     friction_time_constant: float | None = None,
+    obstacles: Sequence[Obstacle] = (),
 ) -> Run:
     """Computed-torque control of the MuJoCo robot along the trajectory, sampled every dt
     with the input held; MuJoCo steps at dt / substeps.
@@ -391,7 +432,10 @@ def run_closed_loop(
     """
     arm = robot.arm() if arm is None else arm
     model, data = build(
-        robot, timestep=dt / substeps, friction_time_constant=friction_time_constant
+        robot,
+        timestep=dt / substeps,
+        friction_time_constant=friction_time_constant,
+        obstacles=obstacles,
     )
     n_joints = arm.dof
     n = round(duration / dt) + 1
@@ -407,7 +451,11 @@ def run_closed_loop(
     ideal = np.zeros(n_joints)
     full = np.zeros((n_joints, n_joints))
     h = dt / substeps
-    constraint_rows = 0  # rows other than frictionloss (joint limits): none expected
+    constraint_rows = 0  # rows other than frictionloss and contacts (joint limits): none
+    contact = np.zeros((n, n_joints))
+    contact_force = np.zeros((n, 3))
+    contact_point = np.zeros((n, 3))
+    walls = [model.geom(f"obstacle_{i}").id for i in range(len(obstacles))]
 
     mujoco.mj_resetData(model, data)
     position, velocity, _ = trajectory.at(0.0)
@@ -416,6 +464,10 @@ def run_closed_loop(
     data.ctrl[:] = 0.0
     data.qfrc_applied[:] = 0.0
     for k in range(n):
+        for wall, obstacle in zip(walls, obstacles, strict=True):
+            # Over [t_{k−1}, t_k): there or parked 100 m away.
+            present = obstacle.start <= t[k - 1 if k > 0 else 0] < obstacle.end
+            model.geom_pos[wall] = obstacle.obstacle if present else (0.0, 0.0, 100.0)
         if k > 0:
             acc = np.zeros(n_joints)
             for _ in range(substeps):
@@ -438,7 +490,11 @@ def run_closed_loop(
         d[k] = data.qfrc_passive + data.qfrc_constraint + data.qfrc_applied
         loads[k] = data.qfrc_applied
         friction_rows = data.efc_type == mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF
-        constraint_rows += int(np.count_nonzero(~friction_rows))
+        frictionloss = np.zeros(n_joints)
+        np.add.at(frictionloss, data.efc_id[friction_rows], data.efc_force[friction_rows])
+        contact[k] = data.qfrc_constraint - frictionloss
+        contact_force[k], contact_point[k] = _contact_force(model, data)
+        constraint_rows += int(np.count_nonzero(~friction_rows & ~_contact_rows(data)))
 
         # The controller at t_k; u_k acts over [t_k, t_{k+1}).
         th, dth = theta[k], dtheta[k]
@@ -449,4 +505,50 @@ def run_closed_loop(
         data.ctrl[:] = u[k]
         data.qfrc_applied[:] = 0.0 if load is None else load.at(t[k])
     info = {"model": model, "constraint_rows": constraint_rows}
-    return Run(t, theta, dtheta, theta_ref, u, d, d_mean, loads, d_ideal, info)
+    return Run(
+        t,
+        theta,
+        dtheta,
+        theta_ref,
+        u,
+        d,
+        d_mean,
+        loads,
+        d_ideal,
+        info,
+        contact,
+        contact_force,
+        contact_point,
+    )
+
+
+def _contact_rows(data: mujoco.MjData) -> np.ndarray:
+    """Which constraint rows belong to contacts."""
+    contact_types = (
+        mujoco.mjtConstraint.mjCNSTR_CONTACT_FRICTIONLESS,
+        mujoco.mjtConstraint.mjCNSTR_CONTACT_PYRAMIDAL,
+        mujoco.mjtConstraint.mjCNSTR_CONTACT_ELLIPTIC,
+    )
+    return np.isin(data.efc_type, contact_types)
+
+
+def _contact_force(model: mujoco.MjModel, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+    """The total contact force on the arm in the base frame, and where it acts (the
+    force-weighted mean of the contact points; zeros without contact)."""
+    total, weighted, weight = np.zeros(3), np.zeros(3), 0.0
+    wrench = np.zeros(6)
+    for i in range(data.ncon):
+        con = data.contact[i]
+        mujoco.mj_contactForce(model, data, i, wrench)
+        # Contact frame rows are (normal, tangent, tangent); the force acts on geom2 along
+        # +normal and on geom1 along −normal. The arm's sphere has contype 1 (geom of the
+        # link); find which side it is.
+        frame = con.frame.reshape(3, 3)
+        force = frame.T @ wrench[:3]
+        on_arm = -force if model.geom_bodyid[con.geom1] != 0 else force
+        total += on_arm
+        size = float(np.linalg.norm(on_arm))
+        weighted += size * con.pos
+        weight += size
+    point = weighted / weight if weight > 0 else np.zeros(3)
+    return total, point
