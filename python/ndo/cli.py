@@ -74,6 +74,16 @@ EXAMPLES = {
         "parameters (P = M(q) dtheta, beta = g - C^T dtheta, F the friction). The\n"
         "identified file keeps the prior's kinematics and limits and adds [friction]."
     ),
+    "detect": (
+        "examples:\n"
+        "  ndo detect run.csv --urdf panda.urdf --tip panda_hand --calibrate free.csv "
+        "--events events.csv\n"
+        "  ndo detect run.csv --arm identified.toml --thresholds 5,5,4,4,2,2,1 "
+        "--events events.csv -o tau.csv --frame panda_link7\n\n"
+        "EVENTS.csv has one row per contact: start, end (s, the log's t), peak (the largest\n"
+        "|tau_ext|, N·m), joints (over threshold, 1-based, space-separated) and link (the\n"
+        "URDF link of the last joint over threshold: the contact is on it or beyond it)."
+    ),
     "noise": (
         "examples:\n"
         "  ndo noise log.csv --arm arm.toml\n"
@@ -371,6 +381,79 @@ def _identify(args: argparse.Namespace) -> int:
     if args.output not in (None, STDOUT) and not args.quiet:
         print(report, file=sys.stderr)
         print(f"wrote {args.output}", file=sys.stderr)
+    return 0
+
+
+def _detect(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from ndo import detect
+    from ndo.logio import format_rows
+
+    arm_file, _ = _load_arm(args)
+    arm = arm_file.arm
+    n = joint_count(arm)
+    if args.thresholds is not None and args.calibrate is not None:
+        raise OptionError("--thresholds and --calibrate: give one")
+    if args.false_alarms_per_hour is not None and args.calibrate is None:
+        raise OptionError("--false-alarms-per-hour needs --calibrate FREE_LOG")
+    friction, friction_text = detect.friction_for(arm, arm_file.friction, args.friction)
+    observer_kind = args.observer
+    c = args.c if args.c is not None else ndo.DEFAULT_C
+
+    def make_observer(h: float) -> ndo.Observer:
+        try:
+            return ndo.Observer(arm, c, h, observer=observer_kind)
+        except ndo.NdoError as err:
+            raise OptionError(f"--c {c!r} (--observer {observer_kind}): {err}") from None
+
+    log = detect.read_log(args.log, n)
+    thresholds = None
+    on = None
+    if args.thresholds is not None:
+        try:
+            on = np.asarray(per_joint(args.thresholds, n))
+        except ValueError as err:
+            raise OptionError(f"--thresholds: {err}") from None
+        how = "--thresholds"
+    else:
+        if args.calibrate is None:
+            raise OptionError(
+                "give --calibrate FREE_LOG (a log of the same arm without contact) or "
+                "--thresholds T1,...,TN (N·m)"
+            )
+        free = detect.read_log(args.calibrate, n)
+        rate = args.false_alarms_per_hour or detect.FALSE_ALARMS_PER_HOUR
+        thresholds = detect.calibrated(make_observer, friction, free, rate, args.min_on)
+        how = thresholds.describe()
+    monitor = detect.monitor_for(
+        make_observer(log.h), thresholds, on, friction, args.min_on, args.min_off
+    )
+    tau, events = monitor.run(log.t, log.theta, log.dtheta, log.u)
+    if not args.quiet:
+        print(f"friction: {friction_text}", file=sys.stderr)
+        print(f"observer: {observer_kind}, c = {c:g}; {how}", file=sys.stderr)
+        print(f"{len(events)} contact(s) in {log.name}", file=sys.stderr)
+    rows = ["start,end,peak,joints,link"]
+    for e in events:
+        joints = " ".join(str(j) for j in e.joints)
+        rows.append(
+            f"{e.start!r},{e.end!r},{e.peak!r},{joints},{detect.link_of(arm, e.distal_joint)}"
+        )
+    with OutputTarget(args.events, inputs=[("input log", args.log)]) as output:
+        output.write("\n".join(rows) + "\n")
+        output.commit()
+    if args.output is not None:
+        columns = ["t", *(f"tau{i + 1}" for i in range(n))]
+        data = [log.t, *tau.T]
+        if args.frame is not None:
+            wrench = arm.wrench(log.theta, tau, args.frame)
+            columns += ["fx", "fy", "fz", "mx", "my", "mz"]
+            data += list(np.asarray(wrench).T)
+        with OutputTarget(args.output, inputs=[("input log", args.log)]) as output:
+            output.write(",".join(columns) + "\n")
+            output.write(format_rows(data))
+            output.commit()
     return 0
 
 
@@ -1179,6 +1262,50 @@ def build_parser() -> argparse.ArgumentParser:
         "-o", "--output", metavar="IDENTIFIED.toml", help="output file (default or -: stdout)"
     )
     p.set_defaults(func=_identify)
+
+    p = sub.add_parser(
+        "detect",
+        help="contacts and collisions in a log, from the external-torque residual",
+        description="Run the observer over LOG.csv, take the friction model out of its "
+        "estimate (tau_ext = d_hat + F), and detect contacts: a joint's |tau_ext| above its "
+        "threshold for --min-on starts one, every joint below half of it for --min-off ends "
+        "it. Writes EVENTS.csv (start, end, peak, joints, link) and, with -o, the residuals "
+        "(and with --frame the wrench). docs/contact.md",
+        epilog=EXAMPLES["detect"],
+        formatter_class=fmt,
+    )
+    p.add_argument("log", metavar="LOG.csv", help="the log")
+    _arm_options(p, required=True, arm_help="the arm model ([arm], [links] or [serial])")
+    p.add_argument(
+        "--observer",
+        choices=("chen", "momentum", "kalman"),
+        default="momentum",
+        help="the observer (default momentum)",
+    )
+    p.add_argument("--c", type=_positive, help="its gain (default 50)")
+    p.add_argument(
+        "--friction",
+        choices=("auto", "file", "urdf", "none"),
+        default="auto",
+        help="the friction model taken out: the arm file's [friction], the URDF's "
+        "<dynamics>, none, or auto (the first that exists; the default)",
+    )
+    p.add_argument("--calibrate", metavar="FREE_LOG.csv", help="set the thresholds from it")
+    p.add_argument(
+        "--false-alarms-per-hour",
+        type=_positive,
+        help="with --calibrate: the false-alarm rate to aim at (default 1)",
+    )
+    p.add_argument(
+        "--thresholds", type=_positive_numbers, metavar="T1,...,TN", help="on levels, N·m"
+    )
+    p.add_argument("--min-on", type=_non_negative, default=0.003, help="s (default 0.003)")
+    p.add_argument("--min-off", type=_non_negative, default=0.05, help="s (default 0.05)")
+    p.add_argument("--frame", metavar="LINK", help="also the wrench at this link's origin")
+    p.add_argument("--events", metavar="EVENTS.csv", required=True, help="the contacts")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("-o", "--output", metavar="RESIDUALS.csv", help="the residuals")
+    p.set_defaults(func=_detect)
 
     p = sub.add_parser(
         "noise",
