@@ -44,6 +44,7 @@ __all__ = [
     "Certificate",
     "ConcurrentUseError",
     "CoulombViscous",
+    "Fourier",
     "Health",
     "InputError",
     "LoadStep",
@@ -734,6 +735,30 @@ class Sine:
     ) -> Self: ...
 
 @final
+class Fourier:
+    """A finite Fourier series reference, one joint of an excitation
+    (ndo.excitation.FourierTrajectory's convention): centre + Σ_l a[l−1]/(l ω)
+    sin(l ω t) − b[l−1]/(l ω) cos(l ω t), ω = 2π / period; a and b (rad/s, 1 to
+    8 harmonics each) are harmonic l's contributions to the velocity."""
+
+    def __new__(
+        cls, period: float, centre: float, a: Sequence[float], b: Sequence[float]
+    ) -> Self: ...
+    @property
+    def period(self) -> float:
+        """The period, s."""
+    @property
+    def centre(self) -> float:
+        """The centre q0, rad."""
+    @property
+    def a(self) -> tuple[float, ...]:
+        """a_1 … a_L, rad/s."""
+    @property
+    def b(self) -> tuple[float, ...]:
+        """b_1 … b_L, rad/s."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
 class LoadStep:
     """An external load torque on [start, end), part of d (a contact, a payload)."""
 
@@ -793,7 +818,7 @@ def simulate(
     arm: _Arm | None = None,
     *,
     friction: CoulombViscous | RevisedFriction | None = None,
-    reference: Sequence[Square | Sine | float] | None = None,
+    reference: Sequence[Square | Sine | Fourier | float] | None = None,
     kp: _Pair | None = None,
     kd: _Pair | None = None,
     observer: Observer | None = None,

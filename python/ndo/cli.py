@@ -94,14 +94,18 @@ EXAMPLES = {
         "  ndo simulate -o sim.csv --duration 4 --compensation\n"
         "  ndo simulate -o sim.csv --noise 0.05 --filter butterworth:20 --c 1 --figure sim.png\n"
         "  ndo simulate -o sim.csv --load 2.0:0.1,0.0   # a 0.1 N·m load on link 1 from t = 2 s\n"
-        "  ndo simulate -o sim.csv --arm three_joint.toml --load 1:0.5,-1,0.3 --noise 0.01\n\n"
+        "  ndo simulate -o sim.csv --arm three_joint.toml --load 1:0.5,-1,0.3 --noise 0.01\n"
+        "  ndo excite --arm arm.toml --coefficients exc.toml -o exc.csv\n"
+        "  ndo simulate --arm arm.toml --excitation exc.toml --duration 30 -o sim.csv\n\n"
         "The CSV is in the format ndo estimate reads, with the true disturbance\n"
         "(d1, d2, ...), the estimate (d1_hat, d2_hat, ...) and the references as extra\n"
         "columns, one of each per joint. --amplitude, --period, --noise and --load's\n"
         "torque take one value for every joint or one per joint (V1,V2,... or, but for\n"
         "--load, V1 V2 ...). The default reference alternates the two-link arm's square\n"
-        "waves (0.5 rad every 4 s, 0.3 rad every 3 s) over the joints. The paper's friction\n"
-        "is the default on a two-link arm; a serial arm has none."
+        "waves (0.5 rad every 4 s, 0.3 rad every 3 s) over the joints; --excitation\n"
+        "follows an excitation instead, from its starting state, for a log to identify\n"
+        "(ndo identify). The paper's friction is the default on a two-link arm; a serial\n"
+        "arm has none."
     ),
     "excite": (
         "examples:\n"
@@ -571,6 +575,9 @@ def simulation_columns(n: int) -> list[str]:
     return [*log, *truth, *numbered("theta", n, "_ref"), *numbered("dtheta", n, "_true")]
 
 
+#: ndo simulate's run length without --duration or --excitation, s.
+DEFAULT_DURATION = 8.0
+
 #: The default reference of ndo simulate: a square wave per joint, amplitude
 #: (rad) and period (s), for the two joints of the paper's arm.
 DEFAULT_AMPLITUDE = (0.5, 0.3)
@@ -643,6 +650,49 @@ def _two_outputs(
     return first, stack.enter_context(OutputTarget(second, option=option, inputs=inputs))
 
 
+def _excitation_reference(
+    args: argparse.Namespace, n: int
+) -> tuple[list[ndo.Fourier], tuple[float, ...], tuple[float, ...], float]:
+    """--excitation's references, one ndo.Fourier per joint, the state the
+    run starts in and the period. The start is the trajectory's own state at
+    t = 0 (at rest, for a design of ndo excite), so that it is followed from
+    the first sample instead of being reached through a transient."""
+    from ndo.excitation import FourierTrajectory
+
+    path = args.excitation
+    clash = [flag for flag in ("amplitude", "period") if getattr(args, flag) is not None]
+    if clash:
+        given = " and ".join(f"--{flag}" for flag in clash)
+        raise OptionError(
+            f"--excitation {path}: the references are the excitation's; {given} set the "
+            "square waves, which it replaces"
+        )
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except (OSError, UnicodeDecodeError) as err:
+        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise OptionError(f"--excitation {path}: cannot read it: {reason}") from None
+    try:
+        trajectory = FourierTrajectory.from_toml(text)
+    except ValueError as err:  # tomllib.TOMLDecodeError is one
+        raise OptionError(
+            f"--excitation {path}: {err} (expected the [excitation] table that "
+            "ndo excite --coefficients writes)"
+        ) from None
+    if trajectory.dof != n:
+        raise OptionError(
+            f"--excitation {path}: the excitation has {joints_text(trajectory.dof)} but the "
+            f"arm has {joints_text(n)}"
+        )
+    try:
+        reference = trajectory.references()
+    except ndo.ParameterError as err:
+        raise OptionError(f"--excitation {path}: {err}") from None
+    q, dq, _ = trajectory.at(0.0)
+    return reference, tuple(q[0].tolist()), tuple(dq[0].tolist()), trajectory.period
+
+
 def _simulate(args: argparse.Namespace) -> int:
     from ndo.logio import format_rows
 
@@ -667,12 +717,21 @@ def _simulate(args: argparse.Namespace) -> int:
             )
         c, method = settings.c.value, settings.method.value
     n = joint_count(arm)
-    amplitude = _per_joint_option(
-        "--amplitude", _flat(args.amplitude), default_reference(DEFAULT_AMPLITUDE, n), n
-    )
-    period = _per_joint_option(
-        "--period", _flat(args.period), default_reference(DEFAULT_PERIOD, n), n
-    )
+    if args.excitation is not None:
+        reference, theta0, dtheta0, cycle = _excitation_reference(args, n)
+        inputs.append(("excitation file", args.excitation))
+        # One whole period unless told: the log then covers the design.
+        duration = cycle if args.duration is None else args.duration
+    else:
+        amplitude = _per_joint_option(
+            "--amplitude", _flat(args.amplitude), default_reference(DEFAULT_AMPLITUDE, n), n
+        )
+        period = _per_joint_option(
+            "--period", _flat(args.period), default_reference(DEFAULT_PERIOD, n), n
+        )
+        reference = [ndo.Square(a, p) for a, p in zip(amplitude, period, strict=True)]
+        theta0 = dtheta0 = None
+        duration = DEFAULT_DURATION if args.duration is None else args.duration
     noise = _per_joint_option("--noise", _flat(args.noise), (0.0,), n)
     load = args.load.step(n) if args.load is not None else None
     friction = _friction(args.friction, arm, n)
@@ -691,12 +750,14 @@ def _simulate(args: argparse.Namespace) -> int:
                 compensation=args.compensation,
                 dt=args.dt,
                 plant_dt=args.plant_dt,
-                duration=args.duration,
+                duration=duration,
                 load=load,
                 velocity_noise=noise,
                 seed=args.seed,
                 velocity_filter=vf,
-                reference=[ndo.Square(a, p) for a, p in zip(amplitude, period, strict=True)],
+                reference=reference,
+                theta0=theta0,
+                dtheta0=dtheta0,
             )
         except ndo.NdoError as err:
             setting = settings.for_argument(err.argument) if settings else None
@@ -996,8 +1057,8 @@ def build_parser() -> argparse.ArgumentParser:
         "simulate",
         help="simulate the closed loop and write a log",
         description="Simulate the paper's closed loop (computed-torque control of a "
-        "square-wave reference, the NDO beside it) on the default arm or ARM.toml's, and "
-        "write a CSV log.",
+        "square-wave reference or an excitation, the NDO beside it) on the default arm or "
+        "ARM.toml's, and write a CSV log.",
         epilog=EXAMPLES["simulate"],
         formatter_class=fmt,
     )
@@ -1008,7 +1069,12 @@ def build_parser() -> argparse.ArgumentParser:
         arm_help="plant and model arm, any of [arm], [links] or [serial] (default: the default "
         "arm)",
     )
-    p.add_argument("--duration", type=_positive, default=8.0, help="s (default 8)")
+    p.add_argument(
+        "--duration",
+        type=_positive,
+        default=None,
+        help="s (default 8, or one period of --excitation)",
+    )
     p.add_argument(
         "--dt", type=_positive, default=None, help=f"sample time, s (default {ndo.DEFAULT_DT:g})"
     )
@@ -1071,6 +1137,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="P",
         help="square-wave reference periods, s: one for every joint, or one per joint "
         f"(default {' '.join(number(p) for p in DEFAULT_PERIOD)}, alternating over the joints)",
+    )
+    p.add_argument(
+        "--excitation",
+        metavar="EXC.toml",
+        help="follow this excitation (the file ndo excite --coefficients writes) instead of "
+        "the square waves, starting at its t = 0 state; not with --amplitude or --period",
     )
     p.add_argument("--figure", metavar="FIG.png", help="also write a figure of the run")
     p.set_defaults(func=_simulate)

@@ -196,6 +196,18 @@ class FourierTrajectory:
         t = np.arange(round(periods * self.period / dt) + 1) * dt
         return (t, *self.at(t))
 
+    def references(self) -> list[ndo.Fourier]:
+        """One ``ndo.Fourier`` per joint, the same series, for
+        ``ndo.simulate(reference=...)``: the simulator then follows this
+        trajectory with its analytic q̇ and q̈ fed forward. Start the run at
+        ``at(0)`` (``theta0``, ``dtheta0``) so that it is followed from t = 0.
+        ``ndo.Fourier`` holds at most 8 harmonics (the simulator's fixed
+        arrays); ParameterError for more."""
+        return [
+            ndo.Fourier(self.period, float(q0), tuple(a), tuple(b))
+            for q0, a, b in zip(self.centre, self.a.tolist(), self.b.tolist(), strict=True)
+        ]
+
     def scaled(self, factors: np.ndarray) -> FourierTrajectory:
         """The same motion with joint i's swing about the centre times factors[i]."""
         f = np.asarray(factors, dtype=np.float64)[:, None]

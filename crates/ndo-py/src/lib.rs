@@ -57,7 +57,7 @@ mod ndo_module {
     #[pymodule_export]
     use super::serial_arm::PySerialArm;
     #[pymodule_export]
-    use super::sim::{PyLoadStep, PySimResult, PySine, PySquare, simulate};
+    use super::sim::{PyFourier, PyLoadStep, PySimResult, PySine, PySquare, simulate};
 
     #[pymodule_init]
     fn init(m: &pyo3::Bound<'_, pyo3::types::PyModule>) -> pyo3::PyResult<()> {

@@ -5,7 +5,8 @@ use ndo_core::{
     Arm, DEFAULT_SAMPLE_TIME, Design, InertiaBounds, LowPassSpec, Observer, PAPER_GAIN, TwoLinkArm,
 };
 use ndo_sim::{
-    ArmState, ClosedLoop, ComputedTorque, LoadStep, Reference, SimConfig, SimRecord, Waveform,
+    ArmState, ClosedLoop, ComputedTorque, FourierSeries, LoadStep, MAX_HARMONICS, Reference,
+    SimConfig, SimRecord, Waveform,
 };
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -102,6 +103,107 @@ impl PySine {
     }
 }
 
+/// A finite Fourier series reference for one joint, the excitation
+/// trajectories of identification (ndo.excitation.FourierTrajectory's
+/// convention, one joint of it):
+/// q(t) = centre + Σ_l a[l−1]/(l ω) sin(l ω t) − b[l−1]/(l ω) cos(l ω t),
+/// ω = 2π / period, with a and b harmonic l's contributions to q̇ (rad/s).
+#[pyclass(name = "Fourier", module = "ndo._ndo", frozen, eq)]
+#[derive(Clone, Copy, PartialEq)]
+pub struct PyFourier {
+    series: FourierSeries<f64>,
+}
+
+/// A coefficient sequence of `Fourier`: finite floats, at most
+/// MAX_HARMONICS of them. Checked here rather than by
+/// `FourierSeries::new` so that the error names the harmonic in its
+/// message only: the core's index would land in the error's `joint`.
+fn coefficients(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let values: Vec<f64> = obj.extract().map_err(|_| {
+        parameter(
+            name,
+            format!("{name} must be a sequence of floats, one per harmonic"),
+        )
+    })?;
+    if values.is_empty() || values.len() > MAX_HARMONICS {
+        return Err(parameter(
+            name,
+            format!(
+                "{name} has {} harmonics: Fourier takes 1 to {MAX_HARMONICS}",
+                values.len()
+            ),
+        ));
+    }
+    if let Some((l, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(parameter(
+            name,
+            format!("{name}[{l}] = {} must be finite", ndo_core::Num(*v)),
+        ));
+    }
+    Ok(values)
+}
+
+#[pymethods]
+impl PyFourier {
+    #[new]
+    fn new(
+        period: f64,
+        centre: f64,
+        a: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
+    ) -> NdoResult<Self> {
+        let (a, b) = (coefficients(a, "a")?, coefficients(b, "b")?);
+        if a.len() != b.len() {
+            return Err(parameter(
+                "b",
+                format!(
+                    "a has {} harmonics and b {}: one of each per harmonic",
+                    a.len(),
+                    b.len()
+                ),
+            )
+            .into());
+        }
+        Ok(Self {
+            series: FourierSeries::new(period, centre, &a, &b)?,
+        })
+    }
+
+    /// The period, s.
+    #[getter]
+    fn period(&self) -> f64 {
+        self.series.period()
+    }
+
+    /// The centre q0, rad.
+    #[getter]
+    fn centre(&self) -> f64 {
+        self.series.centre()
+    }
+
+    /// a_1 … a_L, rad/s.
+    #[getter]
+    fn a<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.series.a())
+    }
+
+    /// b_1 … b_L, rad/s.
+    #[getter]
+    fn b<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        PyTuple::new(py, self.series.b())
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "Fourier(period={}, centre={}, a={}, b={})",
+            py_repr(py, self.period()),
+            py_repr(py, self.centre()),
+            py_repr(py, self.a(py)?),
+            py_repr(py, self.b(py)?)
+        ))
+    }
+}
+
 /// An external load torque (part of d) on [start, end), one value per
 /// joint, standing in for a contact or payload.
 #[pyclass(name = "LoadStep", module = "ndo._ndo", frozen)]
@@ -175,13 +277,16 @@ fn waveform(obj: &Bound<'_, PyAny>, index: usize) -> NdoResult<Waveform<f64>> {
     if let Ok(s) = obj.cast::<PySine>() {
         return Ok(s.get().wave);
     }
+    if let Ok(f) = obj.cast::<PyFourier>() {
+        return Ok(Waveform::Fourier(f.get().series));
+    }
     if let Ok(v) = obj.extract::<f64>() {
         let w = Waveform::Constant { value: v };
         w.validate()?;
         return Ok(w);
     }
     Err(pyo3::exceptions::PyTypeError::new_err(format!(
-        "reference[{index}] must be a Square, a Sine or a float"
+        "reference[{index}] must be a Square, a Sine, a Fourier or a float"
     ))
     .into())
 }
@@ -289,7 +394,7 @@ fn default_reference<const N: usize>() -> NdoResult<Reference<f64, N>> {
 /// (which must divide dt). Computed-torque control T = M(θ)(θ̈r + Kd ė +
 /// Kp e) + G − d̂ runs on the observer's arm model, with the input held
 /// between samples; d̂ is fed forward only if compensation is True (Fig. 7).
-/// reference is one waveform per joint (Square, Sine or a constant float;
+/// reference is one waveform per joint (Square, Sine, Fourier or a constant float;
 /// default square waves of ±0.5 rad every 4 s and ±0.3 rad every 3 s,
 /// alternating over the joints); kp (1/s²) and kd (1/s) default to 100 and
 /// 20 (10 rad/s, critically damped). The observer is either given (then c,

@@ -6,7 +6,8 @@
 //!
 //! - the plant's friction ([`Friction`]: eqs. 30, 33, 34, the paper's values
 //!   31–32);
-//! - reference trajectories ([`Reference`], [`Waveform`]);
+//! - reference trajectories ([`Reference`], [`Waveform`]), the excitation
+//!   trajectories of identification among them ([`FourierSeries`]);
 //! - computed-torque control with feed-forward ([`ComputedTorque`], Fig. 7);
 //! - seeded sensor noise ([`GaussianNoise`]);
 //! - the closed loop over any [`DisturbanceObserver`](ndo_core::DisturbanceObserver)
@@ -22,6 +23,7 @@
 mod closed_loop;
 mod control;
 mod error;
+mod fourier;
 mod friction;
 mod integrate;
 mod metrics;
@@ -32,6 +34,7 @@ mod reference;
 pub use closed_loop::{ArmState, ClosedLoop, LoadStep, SimConfig, SimRecord};
 pub use control::ComputedTorque;
 pub use error::SimError;
+pub use fourier::{FourierSeries, MAX_HARMONICS};
 pub use friction::{
     CoulombViscous, Friction, FrictionModel, Frictionless, PAPER_COULOMB, PAPER_REST_WIDTH,
     PAPER_VISCOUS, RevisedFriction,

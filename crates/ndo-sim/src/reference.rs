@@ -2,6 +2,7 @@
 
 use ndo_core::nalgebra::SVector;
 
+use crate::fourier::FourierSeries;
 use ndo_core::Error;
 use ndo_core::Scalar;
 
@@ -34,6 +35,12 @@ pub enum Waveform<T> {
         /// Phase at t = 0, rad.
         phase: T,
     },
+    /// A finite Fourier series, the excitation trajectories of
+    /// identification:
+    /// `q0 + Σ_l a_l/(l ω) sin(l ω t) − b_l/(l ω) cos(l ω t)`, ω = 2π / period
+    /// (see [`FourierSeries`]). Its parameters are checked when the series
+    /// is built, so it is valid by construction.
+    Fourier(FourierSeries<T>),
 }
 
 impl<T: Scalar> Waveform<T> {
@@ -66,11 +73,14 @@ impl<T: Scalar> Waveform<T> {
                 Error::require_finite("offset", offset)?;
                 Error::require_finite("phase", phase)?;
             }
+            // FourierSeries::new has checked it and its fields are private.
+            Waveform::Fourier(_) => {}
         }
         Ok(())
     }
 
-    /// Position, velocity and acceleration at time `t`.
+    /// Position, velocity and acceleration at time `t` (the square wave's
+    /// derivatives are zero: its jumps are steps for the PD terms).
     pub fn sample(&self, t: T) -> (T, T, T) {
         let zero = T::zero();
         match *self {
@@ -103,6 +113,10 @@ impl<T: Scalar> Waveform<T> {
                     -amplitude * omega * omega * s,
                 )
             }
+            // Analytic derivatives, like Sine's: the controller feeds θ̇r
+            // and θ̈r forward, so a differentiated reference would show up
+            // as tracking error.
+            Waveform::Fourier(series) => series.sample(t),
         }
     }
 }

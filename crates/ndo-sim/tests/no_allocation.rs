@@ -3,7 +3,7 @@
 
 use ndo_core::nalgebra::Vector2;
 use ndo_core::{LowPassSpec, Method};
-use ndo_sim::{SimConfig, paper_closed_loop_with};
+use ndo_sim::{FourierSeries, Reference, SimConfig, Waveform, paper_closed_loop_with};
 
 use ndo_alloc_count::allocations_of;
 
@@ -27,4 +27,20 @@ fn closed_loops_do_not_allocate() {
     });
     assert_eq!(samples, 10_000);
     assert_eq!(n, 0, "closed loop: {n} allocations");
+}
+
+#[test]
+fn an_excitation_reference_does_not_allocate() {
+    // Building the series and sampling it along a whole run: its
+    // coefficients live in fixed arrays inside the Copy waveform.
+    let n = allocations_of(|| {
+        let series = FourierSeries::new(4.0, 0.1, &[0.3, -0.5, 0.2], &[0.1, 0.2, -0.1]).unwrap();
+        let reference = Reference::new([Waveform::Fourier(series); 2]).unwrap();
+        let mut config = SimConfig::paper();
+        config.duration = 2.0;
+        config.reference = reference;
+        let mut sim = paper_closed_loop_with(50.0, Method::Foh, config).unwrap();
+        sim.run(|_| {}).unwrap();
+    });
+    assert_eq!(n, 0, "closed loop along a Fourier series: {n} allocations");
 }
