@@ -223,6 +223,10 @@ def test_excite_simulate_identify_on_a_serial_arm(tmp_path, capsys):
     for name, value in found.items():
         if name.startswith(("coulomb_", "viscous_", "offset_")):
             assert abs(value) < 1e-4, name
+    # A frictionless plant's Coulomb and viscous terms come out at 0 ± noise; negative ones
+    # within their error bars are set to 0, so the file loads.
+    spec = armfile.load(str(identified))
+    assert np.all(spec.friction.coulomb >= 0) and np.all(spec.friction.viscous >= 0)
 
 
 # bad inputs

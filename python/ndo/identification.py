@@ -66,6 +66,10 @@ DEFAULT_WINDOW = 0.2
 EXCITATION_TOLERANCE = 1e-4
 #: Random states for the base parameters (per joint of the arm).
 STATES_PER_JOINT = 60
+#: A negative Coulomb or viscous term within this many standard errors of 0 is set to 0.
+NEGATIVE_FRICTION_SIGMAS = 4.0
+#: ...or that explains less than this share of the log.
+NEGATIVE_FRICTION_SHARE = 1e-3
 #: A joint slower than this fraction of its top speed may be sticking.
 STICKING_FRACTION = 0.02
 #: Windows whose regressor is built at once (bounds the memory).
@@ -457,6 +461,7 @@ def identify(
             f"body consistent ({first}); the dynamics are those of the base parameters"
         )
     friction = JointFriction.from_parameters(full[p:], n)
+    notes += _nonnegative_friction(friction, base, values, errors, contributions, p)
     return Identification(
         arm=identified,
         friction=friction,
@@ -475,6 +480,47 @@ def identify(
         contributions=contributions,
         notes=notes,
     )
+
+
+def _nonnegative_friction(
+    friction: JointFriction,
+    base: BaseParameters,
+    values: np.ndarray,
+    errors: np.ndarray,
+    contributions: np.ndarray,
+    first: int,
+) -> list[str]:
+    """Coulomb and viscous terms must be ≥ 0 (friction opposes motion). One that comes out
+    negative but within NEGATIVE_FRICTION_SIGMAS standard errors of 0, or explaining less
+    than NEGATIVE_FRICTION_SHARE of the log (the standard errors miss systematic errors, and
+    a joint without friction comes out at a tiny value of either sign), is set to 0 (in
+    `friction` and in `values`); one beyond both is refused: a torque or velocity sign is
+    wrong."""
+    notes = []
+    names = base.names
+    for k, name in enumerate(names[first:]):
+        term = name.split("_")[0]
+        if term not in ("coulomb", "viscous"):
+            continue
+        joint = int(name.split("_")[1]) - 1
+        series = friction.coulomb if term == "coulomb" else friction.viscous
+        if series[joint] >= 0:
+            continue
+        b = int(np.flatnonzero(base.independent == first + k)[0])
+        error = errors[b] if np.isfinite(errors[b]) else 0.0
+        significant = contributions[b] >= NEGATIVE_FRICTION_SHARE
+        if significant and -series[joint] > NEGATIVE_FRICTION_SIGMAS * error:
+            raise IdentificationError(
+                f"the identified {term} friction of joint {joint + 1} is "
+                f"{series[joint]:.4g} ± {error:.2g}: negative, beyond its error bar (friction "
+                "opposes motion). Check the signs of u and of dtheta"
+            )
+        notes.append(
+            f"{name} = {series[joint]:.3g} (± {error:.2g}) is 0 within its error bar: set to 0"
+        )
+        series[joint] = 0.0
+        values[b] = 0.0
+    return notes
 
 
 def _parameter_scales(prior: np.ndarray, arm: ndo.Arm) -> np.ndarray:
