@@ -43,6 +43,8 @@ __all__ = [
     "Arm",
     "Certificate",
     "ConcurrentUseError",
+    "ContactEvent",
+    "ContactMonitor",
     "CoulombViscous",
     "Health",
     "InputError",
@@ -680,6 +682,80 @@ def gain_for_rate(
     arm: SerialArm, rate: float, dtheta_max: _Array | None = None
 ) -> tuple[float, float]:
     """(c_bound, c_sampled) of Y = c·I for the decay rate of V, 1/s."""
+
+@final
+class ContactEvent:
+    """One contact: start (first sample over on), detected (confirmation), end (first
+    quiet sample), s; peak |τ_ext|, N·m; joints 1-based."""
+
+    @property
+    def start(self) -> float: ...
+    @property
+    def detected(self) -> float: ...
+    @property
+    def end(self) -> float: ...
+    @property
+    def peak(self) -> float: ...
+    @property
+    def peak_joint(self) -> int: ...
+    @property
+    def joints(self) -> list[int]: ...
+    @property
+    def distal_joint(self) -> int: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def delay(self) -> float: ...
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class ContactMonitor:
+    """Contact detection on τ_ext = d̂ + F(θ̇) of a copy of an Observer: an event starts
+    when a joint's |τ_ext| stays over on for min_on s, ends when every joint stays below
+    off for min_off s."""
+
+    def __new__(
+        cls,
+        observer: Observer,
+        on: float | _Joints,
+        off: float | _Joints | None = None,
+        *,
+        min_on: float = 0.0,
+        min_off: float = 0.0,
+        friction: object | None = None,
+    ) -> Self: ...
+    def step(
+        self, t: float, theta: _Joints, dtheta: _Joints, u: _Joints
+    ) -> tuple[tuple[float, ...], bool, ContactEvent | None]:
+        """One sample at time t: (tau_ext, in_contact, the event that ended or None)."""
+    def run(
+        self,
+        t: _Array,
+        theta: _Array,
+        dtheta: _Array,
+        u: _Array,
+        u0: _Joints | None = None,
+    ) -> tuple[_Matrix, list[ContactEvent]]:
+        """Over a time-first log (row k: the input applied from t_k on): (τ_ext (T, N),
+        the events that ended)."""
+    @property
+    def events(self) -> list[ContactEvent]: ...
+    @property
+    def ongoing(self) -> ContactEvent | None: ...
+    @property
+    def in_contact(self) -> bool: ...
+    @property
+    def on(self) -> tuple[float, ...]: ...
+    @property
+    def off(self) -> tuple[float, ...]: ...
+    @property
+    def min_on(self) -> float: ...
+    @property
+    def min_off(self) -> float: ...
+    @property
+    def dof(self) -> int: ...
+    def reset(self) -> None:
+        """Forgets the past: observer, ongoing event and event list."""
 
 @final
 class Health:

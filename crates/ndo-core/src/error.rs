@@ -122,6 +122,13 @@ pub enum Error {
         /// The sample time given, in s.
         h: f64,
     },
+    /// A sample's time stamp is before the previous sample's.
+    TimeNotIncreasing {
+        /// The time given, s.
+        t: f64,
+        /// The previous sample's time, s.
+        previous: f64,
+    },
     /// A batch continues an observer whose input since its last sample is
     /// unknown (its last sample came from a single step, which is given the
     /// input *before* its sample, not after): the batch needs that input.
@@ -144,6 +151,7 @@ impl Error {
             Error::InvalidGain { .. } => Some("gain"),
             Error::SampleTimeOutOfRange { .. } | Error::InvalidSampleTime { .. } => Some("h"),
             Error::UnknownInput => Some("u0"),
+            Error::TimeNotIncreasing { .. } => Some("t"),
             Error::NotPositiveDefinite { .. } | Error::SingularInertia => None,
         }
     }
@@ -170,6 +178,7 @@ impl Error {
             Error::UnstableMethod { h, .. }
             | Error::SampleTimeOutOfRange { h, .. }
             | Error::InvalidSampleTime { h } => Some(h),
+            Error::TimeNotIncreasing { t, .. } => Some(t),
             _ => None,
         }
     }
@@ -181,6 +190,7 @@ impl Error {
         match *self {
             Error::OutOfRange { limit, .. } | Error::Overflow { limit, .. } => Some(limit),
             Error::UnstableMethod { h_max, .. } => Some(h_max),
+            Error::TimeNotIncreasing { previous, .. } => Some(previous),
             Error::SampleTimeOutOfRange { h, nominal, ratio } => Some(if h > nominal {
                 nominal * ratio
             } else {
@@ -285,6 +295,12 @@ impl fmt::Display for Error {
                 f,
                 "h = {} s is invalid: the sample time must be finite and > 0, with 1/h finite",
                 Num(h)
+            ),
+            Error::TimeNotIncreasing { t, previous } => write!(
+                f,
+                "t = {} s is before the previous sample's t = {} s: sample rejected",
+                Num(t),
+                Num(previous)
             ),
             Error::UnknownInput => f.write_str(
                 "u0 is needed: the observer's last sample came from a single step, which does \

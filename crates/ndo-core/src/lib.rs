@@ -46,6 +46,9 @@
 //!   [`SerialArm::momentum_regressor`] over [`InertialParameters`] (as
 //!   [`Regressor`]s), and the same for the [`TwoLinkArm`];
 //! - what only the paper's arm has: the [`Certificate`] of eqs. 17 and 23–29;
+//! - contact monitoring on the residual τ_ext = d̂ + F(θ̇): [`JointFriction`],
+//!   the [`ContactDetector`] and its [`ContactEvent`]s, and the
+//!   [`ContactMonitor`] around any observer;
 //! - velocity filters ([`Filter`], [`LowPass`]), and the [`BasicObserver`] (3) for reference.
 //!
 //! The closed-loop simulator, plant friction, reference trajectories and
@@ -54,6 +57,7 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 
+mod contact;
 mod error;
 mod filter;
 mod model;
@@ -62,6 +66,9 @@ mod observer;
 mod scalar;
 mod two_link;
 
+pub use contact::{
+    ContactDetector, ContactEvent, ContactMonitor, DetectorStep, JointFriction, MonitorStep,
+};
 pub use error::{Error, Num};
 pub use filter::{
     Butterworth2, Filter, FilteredDifference, Identity, LowPass, LowPass1, LowPassSpec,

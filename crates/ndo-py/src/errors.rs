@@ -159,6 +159,7 @@ fn class_of<'py>(py: Python<'py>, error: &Error) -> Bound<'py, PyType> {
         | Error::InvalidSampleTime { .. }
         | Error::OutOfRange { .. }
         | Error::SampleTimeOutOfRange { .. }
+        | Error::TimeNotIncreasing { .. }
         | Error::UnknownInput => py.get_type::<InputError>(),
         _ => py.get_type::<ParameterError>(),
     }

@@ -6,6 +6,7 @@
 mod arm;
 mod base_arm;
 mod certificate;
+mod contact;
 mod convert;
 mod dispatch;
 mod errors;
@@ -31,6 +32,8 @@ mod ndo_module {
     use super::base_arm::PyArm;
     #[pymodule_export]
     use super::certificate::{PyCertificate, certificate, stability_limit};
+    #[pymodule_export]
+    use super::contact::{PyContactEvent, PyContactMonitor};
     #[pymodule_export]
     use super::errors::{
         ConcurrentUseError, InputError, NdoError, ParameterError, SimulationError,
