@@ -328,6 +328,30 @@ class SerialArm(Arm):
         """(n, 3): each joint's unit axis in its own frame."""
     def body_pose(self, theta: _Joints, body: int) -> _Matrix:
         """Body `body`'s frame in the base frame at q, 4×4 homogeneous."""
+    def jacobian(
+        self,
+        theta: _Array,
+        body: int | str,
+        point: _Array | None = None,
+        frame: Literal["world", "body"] = "world",
+    ) -> _Matrix:
+        """The geometric Jacobian [v; ω] = J q̇ of `point` (m) fixed to `body`
+        (index or URDF link name, the point in its frame), in world or body
+        axes: (6, n) for (n,) theta, (T, 6, n) for (T, n); zero columns after
+        the body."""
+    def wrench(
+        self,
+        theta: _Array,
+        tau_ext: _Array,
+        body: int | str,
+        point: _Array | None = None,
+        frame: Literal["world", "body"] = "world",
+        damping: float = 0.0,
+        threshold: float | None = None,
+    ) -> _Vector:
+        """The wrench [f; m] (N, N·m about `point`) with tau_ext = Jᵀ F, by
+        damped least squares (J Jᵀ + λ² I)⁻¹ J τ, λ = damping (adaptive below
+        σ_min = threshold if given): (6,) or (T, 6)."""
     def with_parameters(self, parameters: _Array) -> SerialArm:
         """The same joints, limits, gravity and URDF data with the bodies and
         armature of `parameters` (ordered as `parameters`)."""

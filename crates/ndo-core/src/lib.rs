@@ -67,9 +67,9 @@ pub use filter::{
     Butterworth2, Filter, FilteredDifference, Identity, LowPass, LowPass1, LowPassSpec,
 };
 pub use model::{
-    Arm, BODY_PARAMETER_NAMES, BODY_PARAMETERS, Body, Bounded, DhConvention, DhRow, InertiaBounds,
-    InertialParameters, Joint, JointKind, JointLimits, RegionCertificate, Regressor, SerialArm,
-    Transform,
+    Arm, Axes, BODY_PARAMETER_NAMES, BODY_PARAMETERS, Body, Bounded, Damping, DhConvention, DhRow,
+    InertiaBounds, InertialParameters, Joint, JointKind, JointLimits, RegionCertificate, Regressor,
+    SerialArm, Transform,
 };
 pub use numerics::expm;
 pub use observer::{

@@ -7,23 +7,10 @@
 mod panda;
 #[path = "common/random.rs"]
 mod random;
-use random::{Rng, random_chain, rel, state};
+use random::{MIXED_KINDS as KINDS, Rng, random_chain, rel, state};
 
 use ndo_core::nalgebra::{SVector, Vector2};
-use ndo_core::{
-    Arm, Error, InertialParameters, JointKind, LinkParameters, Regressor, SerialArm, TwoLinkArm,
-};
-
-/// Five revolute and two prismatic joints.
-const KINDS: [JointKind; 7] = [
-    JointKind::Revolute,
-    JointKind::Prismatic,
-    JointKind::Revolute,
-    JointKind::Revolute,
-    JointKind::Prismatic,
-    JointKind::Revolute,
-    JointKind::Revolute,
-];
+use ndo_core::{Arm, Error, InertialParameters, LinkParameters, Regressor, SerialArm, TwoLinkArm};
 
 /// The worst relative errors of Φ π against the inverse dynamics, Y_p π
 /// against M q̇ and Y_β π against g − Cᵀ q̇ of `truth`, with the regressors

@@ -8,7 +8,7 @@
 mod panda;
 #[path = "common/random.rs"]
 mod random;
-use random::{Rng, rel, rotation, state};
+use random::{Rng, fd4, rel, rotation, state};
 #[path = "common/plant.rs"]
 mod plant;
 use plant::rk4;
@@ -30,14 +30,6 @@ fn sci(v: &[f64]) -> String {
         .map(|x| format!("{x:.2e}"))
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-/// The fourth-order central difference of f at 0 with step e.
-fn fd4<const R: usize, const C: usize>(
-    f: impl Fn(f64) -> SMatrix<f64, R, C>,
-    e: f64,
-) -> SMatrix<f64, R, C> {
-    (f(-2.0 * e) - f(-e) * 8.0 + f(e) * 8.0 - f(2.0 * e)) / (12.0 * e)
 }
 
 /// The kinetic energy ½ q̇ᵀ M(q) q̇.

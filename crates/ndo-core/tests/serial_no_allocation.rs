@@ -4,11 +4,11 @@
 #[path = "common/panda.rs"]
 mod panda;
 
-use ndo_core::nalgebra::{SMatrix, SVector};
+use ndo_core::nalgebra::{SMatrix, SVector, Vector3};
 use ndo_core::{
-    Arm, ChenObserver, Design, DisturbanceModel, Gain, IntegratedTrackingKalmanObserver,
-    KalmanNoise, KalmanObserver, MomentumObserver, Observer, Scalar, SerialArm,
-    TrackingKalmanObserver,
+    Arm, Axes, ChenObserver, Damping, Design, DisturbanceModel, Gain,
+    IntegratedTrackingKalmanObserver, KalmanNoise, KalmanObserver, MomentumObserver, Observer,
+    Scalar, SerialArm, TrackingKalmanObserver,
 };
 
 use ndo_alloc_count::allocations_of;
@@ -39,7 +39,7 @@ type Method<'a, T> = &'a dyn Fn(&SVector<T, 7>, &SVector<T, 7>) -> T;
 fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
     let mut sink = T::zero();
     let parameters = arm.parameters();
-    let methods: [(&str, Method<T>); 15] = [
+    let methods: [(&str, Method<T>); 18] = [
         ("inertia", &|q, _| arm.inertia(q)[(0, 0)]),
         ("inertia_and_inverse", &|q, _| {
             arm.inertia_and_inverse(q)
@@ -76,6 +76,24 @@ fn check_every_method<T: Scalar>(arm: &SerialArm<T, 7>, precision: &str) {
             p.bodies[6][(3, 4)] + beta.apply(&parameters)[0]
         }),
         ("parameters", &|_, _| arm.parameters().bodies[2][7]),
+        ("jacobian", &|q, _| {
+            let point = Vector3::new(T::of(0.1), T::zero(), T::of(0.05));
+            arm.jacobian(q, 5, &point, Axes::Body)
+                .map_or(T::zero(), |j| j[(1, 3)])
+        }),
+        ("wrench", &|q, dq| {
+            let damping = Damping::Fixed(T::of(1e-3));
+            arm.wrench(q, dq, 6, &Vector3::zeros(), Axes::World, damping)
+                .map_or(T::zero(), |f| f[4])
+        }),
+        ("wrench (adaptive)", &|q, dq| {
+            let damping = Damping::Adaptive {
+                max: T::of(0.01),
+                threshold: T::of(0.05),
+            };
+            arm.wrench(q, dq, 6, &Vector3::zeros(), Axes::World, damping)
+                .map_or(T::zero(), |f| f[0])
+        }),
     ];
     for (name, method) in methods {
         let n = allocations_of(|| {

@@ -145,8 +145,10 @@ impl PyArm {
     ) -> NdoResult<Bound<'py, PyAny>> {
         with_arm!(&self.arm, a, N => {
             let inputs = [(theta, "theta"), (dtheta, "dtheta"), (ddtheta, "ddtheta")];
-            let [phi] = evaluate::<N, 3, 1>(py, inputs, Linear::<N>::parameter_count(a), |s, out| {
-                Linear::<N>::regressor_into(a, s, out)
+            let shape = [N, Linear::<N>::parameter_count(a)];
+            let [phi] = evaluate::<N, 3, 1>(py, inputs, ("regressor", &shape), |s, out| {
+                Linear::<N>::regressor_into(a, s, out);
+                Ok(())
             })?;
             Ok(phi)
         })
@@ -163,8 +165,10 @@ impl PyArm {
     ) -> NdoResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         with_arm!(&self.arm, a, N => {
             let inputs = [(theta, "theta"), (dtheta, "dtheta")];
-            let [p, beta] = evaluate::<N, 2, 2>(py, inputs, Linear::<N>::parameter_count(a), |s, out| {
-                Linear::<N>::momentum_regressor_into(a, s, out)
+            let shape = [N, Linear::<N>::parameter_count(a)];
+            let [p, beta] = evaluate::<N, 2, 2>(py, inputs, ("regressor", &shape), |s, out| {
+                Linear::<N>::momentum_regressor_into(a, s, out);
+                Ok(())
             })?;
             Ok((p, beta))
         })

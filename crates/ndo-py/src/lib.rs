@@ -21,6 +21,7 @@ mod region_certificate;
 mod regressor;
 mod serial_arm;
 mod sim;
+mod site;
 mod urdf_source;
 
 #[pyo3::pymodule(name = "_ndo", module = "ndo")]

@@ -155,36 +155,40 @@ fn is_batch(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
         .is_ok_and(|n| n == 2))
 }
 
-/// `evaluate`'s results: O arrays of shape (N, P), or (T, N, P) for a batch.
+/// `evaluate`'s results: O arrays of one state's shape, e.g. (N, P), or
+/// (T, N, P) for a batch.
 pub type Arrays<'py, const O: usize> = [Bound<'py, PyAny>; O];
 
 /// `f` on the states `inputs` (K arguments, each (N,) or each (T, N)), its
-/// O outputs of `width` columns per joint as arrays. A batch runs without
-/// the GIL; a non-finite input is refused naming the argument, joint and
-/// row, a non-finite result (inputs too large) naming the argument.
+/// O outputs, each of `shape` per state (pushed row-major), as arrays. A
+/// batch runs without the GIL; a non-finite input is refused naming the
+/// argument, joint and row, an error of `f` naming its row, and a
+/// non-finite result (inputs too large) naming the argument and `what` the
+/// result is.
 pub fn evaluate<'py, const N: usize, const K: usize, const O: usize>(
     py: Python<'py>,
     inputs: [(&Bound<'py, PyAny>, &'static str); K],
-    width: usize,
-    f: impl Fn(&[SVector<f64, N>; K], &mut [Vec<f64>; O]) + Sync,
+    (what, shape): (&str, &[usize]),
+    f: impl Fn(&[SVector<f64, N>; K], &mut [Vec<f64>; O]) -> Result<(), Error> + Sync,
 ) -> NdoResult<Arrays<'py, O>> {
     let overflow = || {
         input(
             inputs[0].1,
-            "the inputs are too large: the regressor overflows".to_owned(),
+            format!("the inputs are too large: the {what} overflows"),
         )
     };
+    let width: usize = shape.iter().product();
     if !is_batch(inputs[0].0)? {
         let mut states = [SVector::zeros(); K];
         for (state, (obj, name)) in states.iter_mut().zip(inputs) {
             *state = finite_vector::<N>(obj, name)?;
         }
-        let mut out: [Vec<f64>; O] = core::array::from_fn(|_| Vec::with_capacity(N * width));
-        f(&states, &mut out);
+        let mut out: [Vec<f64>; O] = core::array::from_fn(|_| Vec::with_capacity(width));
+        f(&states, &mut out)?;
         if out.iter().flatten().any(|v| !v.is_finite()) {
             return Err(overflow().into());
         }
-        return Ok(into_arrays(py, out, &[N, width])?);
+        return Ok(into_arrays(py, out, shape)?);
     }
     let arrays = inputs.map(|(obj, name)| rows::<N>(obj, name));
     let mut batch = Vec::with_capacity(K);
@@ -199,13 +203,10 @@ pub fn evaluate<'py, const N: usize, const K: usize, const O: usize>(
             return Err(input(name, format!("{name} has {m} rows but {first} has {t}")).into());
         }
     }
-    let len = t
-        .checked_mul(N * width)
-        .ok_or_else(|| too_large(t, N * width))?;
+    let len = t.checked_mul(width).ok_or_else(|| too_large(t, width))?;
     let mut out: [Vec<f64>; O] = core::array::from_fn(|_| Vec::new());
     for v in &mut out {
-        v.try_reserve_exact(len)
-            .map_err(|_| too_large(t, N * width))?;
+        v.try_reserve_exact(len).map_err(|_| too_large(t, width))?;
     }
     let views: Vec<_> = batch.iter().map(|a| a.as_array()).collect();
     let names = inputs.map(|(_, name)| name);
@@ -229,14 +230,18 @@ pub fn evaluate<'py, const N: usize, const K: usize, const O: usize>(
                     s[i] = value;
                 }
             }
-            f(&states, &mut out);
+            f(&states, &mut out).map_err(|error| BindingError::Core {
+                error,
+                row: Some(k),
+            })?;
         }
         Ok(())
     })?;
     if out.iter().flatten().any(|v| !v.is_finite()) {
         return Err(overflow().into());
     }
-    Ok(into_arrays(py, out, &[t, N, width])?)
+    let batch_shape: Vec<usize> = core::iter::once(t).chain(shape.iter().copied()).collect();
+    Ok(into_arrays(py, out, &batch_shape)?)
 }
 
 /// The outputs as arrays of `shape`, row-major as they were pushed.
@@ -253,11 +258,11 @@ fn into_arrays<'py, const O: usize>(
     }
     arrays
         .try_into()
-        .map_err(|_| runtime("the regressor's outputs were miscounted".to_owned()))
+        .map_err(|_| runtime("the outputs were miscounted".to_owned()))
 }
 
 fn too_large(rows: usize, per_row: usize) -> PyErr {
     PyMemoryError::new_err(format!(
-        "regressor: {rows} rows of {per_row} values do not fit in memory"
+        "{rows} rows of {per_row} values do not fit in memory"
     ))
 }

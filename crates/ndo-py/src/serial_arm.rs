@@ -4,7 +4,9 @@
 use std::sync::Arc;
 
 use ndo_core::nalgebra::{Matrix3, SVector, Vector3};
-use ndo_core::{Body, DhConvention, DhRow, Joint, JointKind, JointLimits, SerialArm, Transform};
+use ndo_core::{
+    Body, Damping, DhConvention, DhRow, Joint, JointKind, JointLimits, SerialArm, Transform,
+};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
@@ -15,7 +17,8 @@ use crate::convert::{array1, finite_vector, py_repr, table};
 use crate::dispatch::with_serial;
 use crate::dispatch::{AnyArm, MAX_JOINTS, SerialBuilder};
 use crate::errors::{NdoResult, parameter};
-use crate::regressor::{Linear, parameter_argument};
+use crate::regressor::{Linear, evaluate, parameter_argument};
+use crate::site::Site;
 use crate::urdf_source::{UrdfBuild, UrdfSource};
 
 /// Where the joint frames come from.
@@ -730,6 +733,72 @@ impl PySerialArm {
             })?;
             Ok(crate::convert::matrix(py, &pose.to_homogeneous()))
         }, unreachable_arm())
+    }
+
+    /// The 6 × n geometric Jacobian [v; ω] = J q̇ of `point` (m, default
+    /// the origin) fixed to `body` (an index, or a URDF link name with the
+    /// point in that link's frame): rows 0–2 the point's linear velocity,
+    /// rows 3–5 the angular velocity, in the base's axes (`frame="world"`)
+    /// or the body's or named link's (`frame="body"`); zero columns for the
+    /// joints after the body. (6, n) for (n,) theta, (T, 6, n) for (T, n).
+    #[pyo3(signature = (theta, body, point=None, frame="world"))]
+    fn jacobian<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        body: &Bound<'py, PyAny>,
+        point: Option<&Bound<'py, PyAny>>,
+        frame: &str,
+    ) -> NdoResult<Bound<'py, PyAny>> {
+        let chain = slf.get().urdf.as_ref().map(|u| &u.chain);
+        with_serial!(&slf.as_super().get().arm, a, N => {
+            let site = Site::read(body, point, frame, N, chain)?;
+            let [j] = evaluate::<N, 1, 1>(py, [(theta, "theta")], ("jacobian", &[6, N]), |[q], [out]| {
+                site.push_jacobian(&a.jacobian(q, site.body, &site.point, site.axes)?, out);
+                Ok(())
+            })?;
+            Ok(j)
+        }, unreachable_arm().map_err(Into::into))
+    }
+
+    /// The external wrench [f; m] at `point` on `body` (as `jacobian`) that
+    /// explains the external joint torques `tau_ext` by τ = Jᵀ F: the force
+    /// (N) and the moment about the point (N·m), in the axes of `frame`, by
+    /// damped least squares F = (J Jᵀ + λ² I)⁻¹ J τ with λ = `damping`
+    /// (0: exact, refused where J loses rank). With `threshold` ε > 0 the
+    /// damping adapts: λ² = damping² (1 − (σ_min/ε)²) below ε, 0 above.
+    /// Only the joints up to the body enter. (6,) for (n,) inputs, (T, 6)
+    /// for (T, n) ones.
+    #[pyo3(signature = (theta, tau_ext, body, point=None, frame="world", damping=0.0, threshold=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn wrench<'py>(
+        slf: &Bound<'py, Self>,
+        py: Python<'py>,
+        theta: &Bound<'py, PyAny>,
+        tau_ext: &Bound<'py, PyAny>,
+        body: &Bound<'py, PyAny>,
+        point: Option<&Bound<'py, PyAny>>,
+        frame: &str,
+        damping: f64,
+        threshold: Option<f64>,
+    ) -> NdoResult<Bound<'py, PyAny>> {
+        let chain = slf.get().urdf.as_ref().map(|u| &u.chain);
+        let damping = match threshold {
+            None => Damping::Fixed(damping),
+            Some(threshold) => Damping::Adaptive {
+                max: damping,
+                threshold,
+            },
+        };
+        with_serial!(&slf.as_super().get().arm, a, N => {
+            let site = Site::read(body, point, frame, N, chain)?;
+            let inputs = [(theta, "theta"), (tau_ext, "tau_ext")];
+            let [f] = evaluate::<N, 2, 1>(py, inputs, ("wrench", &[6]), |[q, tau], [out]| {
+                site.push_wrench(&a.wrench(q, tau, site.body, &site.point, site.axes, damping)?, out);
+                Ok(())
+            })?;
+            Ok(f)
+        }, unreachable_arm().map_err(Into::into))
     }
 
     /// The same joints, limits, gravity and tip (and URDF names, damping and

@@ -48,8 +48,11 @@ pub struct UrdfChain {
     pub joints: Vec<ChainJoint>,
     /// Body i's merged inertial parameters in joint i's frame.
     pub bodies: Vec<Body<f64>>,
-    /// Each body's links, for messages.
+    /// Each body's links, for messages and for naming a point's body.
     pub body_links: Vec<Vec<String>>,
+    /// Each of those links' frames in its body's frame (identity for the
+    /// body's first link; a link behind a locked joint at q = 0).
+    pub link_frames: Vec<Vec<Transform<f64>>>,
     /// Moving joints off the chain, held at q = 0.
     pub locked: Vec<String>,
     /// The tip link's frame in the last body's frame.
@@ -343,6 +346,7 @@ impl Walk<'_> {
         let mut joints: Vec<ChainJoint> = Vec::new();
         let mut bodies = Vec::new();
         let mut body_links = Vec::new();
+        let mut link_frames = Vec::new();
         let mut parts: Vec<MassPart> = Vec::new();
         // The current link's frame in the current body's frame (the base
         // link's frame before the first moving joint).
@@ -376,7 +380,11 @@ impl Walk<'_> {
                         ));
                     }
                     if let Some(previous) = moving {
-                        bodies.push(self.body_of(previous, &mut parts, &mut body_links)?);
+                        bodies.push(self.body_of(
+                            previous,
+                            &mut parts,
+                            (&mut body_links, &mut link_frames),
+                        )?);
                     }
                     moving = Some(j);
                     let origin = pose * joint.origin;
@@ -403,7 +411,7 @@ impl Walk<'_> {
         let Some(last) = moving else {
             return Err(UrdfError::JointCount { found: 0, max: 0 });
         };
-        bodies.push(self.body_of(last, &mut parts, &mut body_links)?);
+        bodies.push(self.body_of(last, &mut parts, (&mut body_links, &mut link_frames))?);
         Ok(UrdfChain {
             robot: robot.name.clone(),
             base: robot.links[base].element.name.clone(),
@@ -411,17 +419,19 @@ impl Walk<'_> {
             joints,
             bodies,
             body_links,
+            link_frames,
             locked: self.locked,
             tip_frame: pose,
         })
     }
 
-    /// The body `joint` moves, from the parts collected since it.
+    /// The body `joint` moves, from the parts collected since it; their
+    /// names and frames are appended to `body_links` and `link_frames`.
     fn body_of(
         &self,
         joint: usize,
         parts: &mut Vec<MassPart>,
-        body_links: &mut Vec<Vec<String>>,
+        (body_links, link_frames): (&mut Vec<Vec<String>>, &mut Vec<Vec<Transform<f64>>>),
     ) -> Result<Body<f64>, UrdfError> {
         let taken = core::mem::take(parts);
         let links: Vec<String> = taken.iter().map(|p| p.link.clone()).collect();
@@ -432,6 +442,7 @@ impl Walk<'_> {
             });
         }
         body_links.push(links);
+        link_frames.push(taken.iter().map(|p| p.pose).collect());
         Ok(combine(&taken))
     }
 }

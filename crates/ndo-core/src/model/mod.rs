@@ -6,6 +6,7 @@ mod serial;
 
 pub use arm::{Arm, InertiaBounds};
 pub use serial::{
-    BODY_PARAMETER_NAMES, BODY_PARAMETERS, Body, Bounded, DhConvention, DhRow, InertialParameters,
-    Joint, JointKind, JointLimits, RegionCertificate, Regressor, SerialArm, Transform,
+    Axes, BODY_PARAMETER_NAMES, BODY_PARAMETERS, Body, Bounded, Damping, DhConvention, DhRow,
+    InertialParameters, Joint, JointKind, JointLimits, RegionCertificate, Regressor, SerialArm,
+    Transform,
 };

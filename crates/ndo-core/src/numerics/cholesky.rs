@@ -1,6 +1,6 @@
 //! Cholesky factorization that reports where it fails.
 
-use nalgebra::SMatrix;
+use nalgebra::{SMatrix, SVector};
 
 use crate::Scalar;
 
@@ -69,6 +69,30 @@ pub(crate) fn inverse_from_cholesky<T: Scalar, const N: usize>(
         }
     }
     inv
+}
+
+/// x = A⁻¹ b from the Cholesky factor L of A = L Lᵀ: L y = b forward, then
+/// Lᵀ x = y backward, N² multiplications.
+pub(crate) fn solve_with_cholesky<T: Scalar, const N: usize>(
+    l: &SMatrix<T, N, N>,
+    b: &SVector<T, N>,
+) -> SVector<T, N> {
+    let mut x = *b;
+    for i in 0..N {
+        let mut s = x[i];
+        for k in 0..i {
+            s -= l[(i, k)] * x[k];
+        }
+        x[i] = s / l[(i, i)];
+    }
+    for i in (0..N).rev() {
+        let mut s = x[i];
+        for k in (i + 1)..N {
+            s -= l[(k, i)] * x[k];
+        }
+        x[i] = s / l[(i, i)];
+    }
+    x
 }
 
 #[cfg(test)]

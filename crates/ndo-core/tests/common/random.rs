@@ -105,3 +105,22 @@ pub fn rel<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f
         (a - b).amax() / scale
     }
 }
+
+/// The fourth-order central difference of f at 0 with step e.
+pub fn fd4<const R: usize, const C: usize>(
+    f: impl Fn(f64) -> SMatrix<f64, R, C>,
+    e: f64,
+) -> SMatrix<f64, R, C> {
+    (f(-2.0 * e) - f(-e) * 8.0 + f(e) * 8.0 - f(2.0 * e)) / (12.0 * e)
+}
+
+/// Five revolute and two prismatic joints.
+pub const MIXED_KINDS: [JointKind; 7] = [
+    JointKind::Revolute,
+    JointKind::Prismatic,
+    JointKind::Revolute,
+    JointKind::Revolute,
+    JointKind::Prismatic,
+    JointKind::Revolute,
+    JointKind::Revolute,
+];
