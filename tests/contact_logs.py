@@ -23,8 +23,6 @@ TOUCH_RADIUS = 0.04
 OBSTACLE_RADIUS = 0.05
 #: How far ahead of the link's sphere (along its motion) the obstacle's surface starts, m.
 AHEAD = 0.0
-#: Spells of contact closer than this, s, are one contact (a bounce).
-MERGE_GAP = 0.02
 
 
 @dataclass(frozen=True)
@@ -37,31 +35,38 @@ class Hit:
     t: float
     lead: float = 0.05
     hold: float = 0.15
+    #: Where on the link it is hit (its frame), m; default its centre of mass.
+    point: tuple[float, float, float] | None = None
 
 
 def _sphere_path(
-    robot: mu.Robot, theta: np.ndarray, link: str
+    robot: mu.Robot, theta: np.ndarray, link: str, point: tuple[float, float, float]
 ) -> tuple[np.ndarray, mujoco.MjModel]:
-    """The base-frame positions of a link's frame origin over a log's θ."""
+    """The base-frame positions of a point fixed to a link (in its frame) over a log's θ."""
     model, data = mu.build(robot)
     body = model.body(link).id
     out = np.zeros((theta.shape[0], 3))
     for k, q in enumerate(theta):
         data.qpos[:] = q
         mujoco.mj_kinematics(model, data)
-        out[k] = data.xpos[body]
+        out[k] = data.xpos[body] + data.xmat[body].reshape(3, 3) @ np.asarray(point)
     return out, model
 
 
 def obstacles_for(
     robot: mu.Robot, free: mu.Run, hits: Sequence[Hit], dt: float = 1e-3
 ) -> list[mu.Obstacle]:
-    """Obstacles that the free run's links would touch at the hits' times: each placed on
-    the link's path just after time t, its surface where the link's sphere is at t."""
+    """Obstacles that the free run's links would touch at the hits' times: the link's
+    sphere sits at its centre of mass (off the joint's axis, so that its own joint feels the
+    contact too), and the obstacle on its path just after time t, its surface where the
+    link's sphere is at t."""
+    arm = robot.arm()
+    names = [links[0] for links in arm.body_links]
     out = []
     for hit in hits:
         k = round(hit.t / dt)
-        path, _ = _sphere_path(robot, free.theta[k : k + 11], hit.link)
+        centre_of_mass = hit.point or tuple(float(v) for v in arm.com[names.index(hit.link)])
+        path, _ = _sphere_path(robot, free.theta[k : k + 11], hit.link, centre_of_mass)
         direction = path[10] - path[0]
         direction /= np.linalg.norm(direction)
         centre = path[0] + direction * (TOUCH_RADIUS + OBSTACLE_RADIUS + AHEAD)
@@ -69,7 +74,7 @@ def obstacles_for(
             mu.Obstacle(
                 hit.link,
                 TOUCH_RADIUS,
-                (0.0, 0.0, 0.0),
+                centre_of_mass,
                 tuple(centre),
                 OBSTACLE_RADIUS,
                 start=hit.t - hit.lead,
@@ -93,26 +98,15 @@ class ContactLog:
 
 
 def _intervals(run: mu.Run, hits: Sequence[Hit]) -> tuple[list[tuple[float, float]], list[str]]:
+    """Per hit, the first and last sample with contact while its obstacle was there."""
     touching = np.linalg.norm(run.contact_force, axis=1) > 0.0
-    edges = np.flatnonzero(np.diff(touching.astype(int)))
-    starts = [int(i) + 1 for i in edges if not touching[i]]
-    ends = [int(i) for i in edges if touching[i]]
-    if touching[0]:
-        starts.insert(0, 0)
-    if touching[-1]:
-        ends.append(len(touching) - 1)
-    spells: list[list[int]] = []
-    for a, b in zip(starts, ends, strict=True):
-        # A contact that bounces off and on within MERGE_GAP is one spell.
-        if spells and run.t[a] - run.t[spells[-1][1]] < MERGE_GAP:
-            spells[-1][1] = b
-        else:
-            spells.append([a, b])
-    intervals = [(float(run.t[a]), float(run.t[b])) for a, b in spells]
-    links = []
-    for a, _ in intervals:
-        nearest = min(hits, key=lambda h: abs(h.t - a))
-        links.append(nearest.link)
+    intervals, links = [], []
+    for hit in hits:
+        there = (run.t >= hit.t - hit.lead) & (run.t <= hit.t + hit.hold + 0.01)
+        k = np.flatnonzero(touching & there)
+        if k.size:
+            intervals.append((float(run.t[k[0]]), float(run.t[k[-1]])))
+            links.append(hit.link)
     return intervals, links
 
 

@@ -10,8 +10,8 @@ the upcrossings of s_i through L per hour of the log, which is counted directly 
 has some, and extrapolated beyond its largest excursion from the tail of those counts: a
 residual's excursions above high levels grow rarer exponentially (for a Gaussian residual as
 exp(−L²/2σ²), Rice's formula; for the heavier tails of friction and model error, more slowly),
-so log(rate) is fitted by a straight line in L over the upper part of the counted levels,
-which extrapolates conservatively for the Gaussian case. The target rate is split evenly over
+so log(rate) is fitted by a straight line in L over the top tenth of the counted levels,
+where it falls fastest. The target rate is split evenly over
 the joints. A threshold is never below 1.05 times the largest level the log held: a
 calibration log shows what the free motion does, and a threshold it crossed would alarm on it.
 """
@@ -26,8 +26,11 @@ import numpy as np
 LEVELS = 200
 #: The extrapolation uses the levels with at least this many upcrossings...
 MIN_COUNT = 2
-#: ...in the upper part of the counted range (this fraction of its levels).
-TAIL = 0.5
+#: ...in the upper part of the counted range (this fraction of its levels, and at least
+#: TAIL_LEVELS of them): where the tail falls fastest, so that a residual with bounded
+#: excursions (friction, lag) is not extrapolated as if its tail were long.
+TAIL = 0.1
+TAIL_LEVELS = 5
 #: A threshold is at least this factor above the largest level the log held.
 FLOOR = 1.05
 #: The off level of the hysteresis, as a fraction of the on level.
@@ -113,12 +116,10 @@ def calibrate(
         rates = counts / hours
         usable = np.flatnonzero(counts >= MIN_COUNT)
         floor = FLOOR * top[i]
-        if usable.size < 3:
+        if usable.size < TAIL_LEVELS:
             on[i], rate[i] = floor, 1.0 / hours
             continue
-        tail = usable[int(len(usable) * (1 - TAIL)) :]
-        if tail.size < 2:
-            tail = usable[-2:]
+        tail = usable[min(int(len(usable) * (1 - TAIL)), len(usable) - TAIL_LEVELS) :]
         slope, intercept = np.polyfit(levels[tail], np.log(rates[tail]), 1)
         if slope >= 0:  # no decay to extrapolate: stay above everything seen
             on[i], rate[i] = floor, 1.0 / hours
