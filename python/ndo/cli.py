@@ -434,6 +434,9 @@ def _detect(args: argparse.Namespace) -> int:
         make_observer(log.h), thresholds, on, friction, args.min_on, args.min_off
     )
     tau, events = monitor.run(log.t, log.theta, log.dtheta, log.u)
+    if monitor.ongoing is not None:
+        # Still in contact at the log's end: reported, ending at its last sample.
+        events = [*events, monitor.ongoing]
     if not args.quiet:
         print(f"friction: {friction_text}", file=sys.stderr)
         print(f"observer: {observer_kind}, c = {c:g}; {how}", file=sys.stderr)
@@ -451,7 +454,12 @@ def _detect(args: argparse.Namespace) -> int:
         columns = ["t", *(f"tau{i + 1}" for i in range(n))]
         data = [log.t, *tau.T]
         if args.frame is not None:
-            wrench = arm.wrench(log.theta, tau, args.frame)
+            # A URDF link name, or k: the body joint k moves (1-based, like the columns).
+            frame = int(args.frame) - 1 if args.frame.isdigit() else args.frame
+            try:
+                wrench = arm.wrench(log.theta, tau, frame)
+            except ndo.NdoError as err:
+                raise OptionError(f"--frame {args.frame}: {err}") from None
             columns += ["fx", "fy", "fz", "mx", "my", "mz"]
             data += list(np.asarray(wrench).T)
         with OutputTarget(args.output, inputs=[("input log", args.log)]) as output:
@@ -1373,7 +1381,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--min-on", type=_non_negative, default=0.003, help="s (default 0.003)")
     p.add_argument("--min-off", type=_non_negative, default=0.05, help="s (default 0.05)")
-    p.add_argument("--frame", metavar="LINK", help="also the wrench at this link's origin")
+    p.add_argument(
+        "--frame",
+        metavar="LINK",
+        help="also the wrench [f; m] at this link's origin, in the base's axes (a URDF link "
+        "name, or k for the body joint k moves)",
+    )
     p.add_argument("--events", metavar="EVENTS.csv", required=True, help="the contacts")
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("-o", "--output", metavar="RESIDUALS.csv", help="the residuals")
